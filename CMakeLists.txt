@@ -1,0 +1,58 @@
+cmake_minimum_required(VERSION 3.25)
+project(archdem VERSION 0.1.0 LANGUAGES C CXX)
+
+set(CMAKE_CXX_STANDARD 20)
+set(CMAKE_CXX_STANDARD_REQUIRED ON)
+set(CMAKE_CXX_EXTENSIONS OFF)
+if(NOT CMAKE_BUILD_TYPE)
+  set(CMAKE_BUILD_TYPE Release CACHE STRING "Build type" FORCE)
+endif()
+# -O2 without -ffast-math: the step must give the same bits on every rank count (docs/parallel.md).
+set(CMAKE_CXX_FLAGS_RELEASE "-O2 -DNDEBUG")
+set(CMAKE_EXPORT_COMPILE_COMMANDS ON)
+
+option(ARCHDEM_SANITIZE "Build with AddressSanitizer and UndefinedBehaviorSanitizer" OFF)
+if(ARCHDEM_SANITIZE)
+  add_compile_options(-fsanitize=address,undefined -fno-omit-frame-pointer)
+  add_link_options(-fsanitize=address,undefined)
+endif()
+
+# --- dependencies, all from Debian 12 packages (scripts/install-deps.sh) ---
+find_package(MPI REQUIRED COMPONENTS C)
+set(HDF5_PREFER_PARALLEL TRUE)
+find_package(HDF5 REQUIRED COMPONENTS C)
+if(NOT HDF5_IS_PARALLEL)
+  message(FATAL_ERROR "archdem needs the parallel (Open MPI) HDF5: apt-get install libhdf5-openmpi-dev")
+endif()
+find_package(Eigen3 3.3 REQUIRED NO_MODULE)
+find_package(CGAL REQUIRED)
+find_path(METIS_INCLUDE_DIR metis.h REQUIRED)
+find_library(METIS_LIBRARY metis REQUIRED)
+find_package(PkgConfig REQUIRED)
+pkg_check_modules(TOMLPP REQUIRED IMPORTED_TARGET tomlplusplus)
+find_package(GTest REQUIRED)
+
+# --- the library: every .cpp under src/ except the thin mains in src/app ---
+file(GLOB_RECURSE ARCHDEM_SOURCES CONFIGURE_DEPENDS ${PROJECT_SOURCE_DIR}/src/*.cpp)
+list(FILTER ARCHDEM_SOURCES EXCLUDE REGEX "/src/app/")
+add_library(archdem STATIC ${ARCHDEM_SOURCES})
+target_include_directories(archdem PUBLIC ${PROJECT_SOURCE_DIR}/include PRIVATE ${PROJECT_SOURCE_DIR}/src)
+target_compile_options(archdem PRIVATE -Wall -Wextra)
+target_include_directories(archdem SYSTEM PRIVATE ${HDF5_INCLUDE_DIRS} ${METIS_INCLUDE_DIR})
+target_compile_definitions(archdem PRIVATE ${HDF5_DEFINITIONS} ARCHDEM_VERSION="${PROJECT_VERSION}")
+target_link_libraries(archdem PUBLIC MPI::MPI_C ${HDF5_C_LIBRARIES} ${METIS_LIBRARY}
+                      PRIVATE Eigen3::Eigen CGAL::CGAL PkgConfig::TOMLPP)
+
+# --- thin executables ---
+foreach(app archdem-mpi archdem-build archdem-bench)
+  if(EXISTS ${PROJECT_SOURCE_DIR}/src/app/${app}.cpp)
+    add_executable(${app} src/app/${app}.cpp)
+    target_link_libraries(${app} PRIVATE archdem)
+    target_compile_definitions(${app} PRIVATE ARCHDEM_VERSION="${PROJECT_VERSION}")
+  endif()
+endforeach()
+
+# --- tests ---
+enable_testing()
+include(GoogleTest)
+add_subdirectory(tests)

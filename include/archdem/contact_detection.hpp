@@ -1,0 +1,30 @@
+#pragma once
+// Contact detection and contact geometry (paper 2.2, eq 6). No MPI, no I/O.
+// Every boundary gridpoint of a block is a "corner"; it forms a point contact with every other block
+// whose rounded boundary lies within the rounding length d of it (corner-edge when the nearest feature
+// of the other block is the flat part of an edge, corner-corner when it is a rounded corner).
+#include "archdem/model.hpp"
+
+namespace archdem {
+
+struct DetectionReport {
+  Index contacts = 0;
+  Index corner_edge = 0, corner_corner = 0;
+  Index kept = 0, created = 0, deleted = 0;  // against the previous contact list
+};
+
+// (Re)build m.contacts from current positions, using cell-space binning of block boundary edges.
+// Contacts already present (same key: corner gridpoint gid, block_b gid) keep fn, fs, us, state, failed,
+// gap_ref. New contacts: gap_ref = gap when `initial` (the initial geometry is stress-free and bonded),
+// otherwise gap_ref = 0 and failed = 1 (a new touching has no bond: residual strengths).
+// Contact lengths: half the adjacent boundary edges of the corner that face block B, halved again where
+// block B also has corners in contact with block A along the same interface, so lengths add up to the
+// joint length once. Joint material from m.interface_joint[interface_kind(kind A, kind B)].
+// Output order: sorted by (corner gid, block_b gid) so that results do not depend on detection order.
+DetectionReport detect_contacts(Model& m, bool initial);
+
+// Recompute, from current positions, the geometry (facing edge, xi, normal, gap, type) of the existing
+// contacts. Called every step; cheap (looks only at the edges of block B next to the current one).
+void update_contact_geometry(Model& m);
+
+}  // namespace archdem

@@ -1,0 +1,23 @@
+#pragma once
+// The contact law: Coulomb slip with tensile strength, cohesion, friction, dilation and residual
+// strengths after failure (paper eqs 3-5). Stateless: all history lives in the arguments.
+#include <cstdint>
+
+#include "archdem/materials.hpp"
+
+namespace archdem {
+
+struct ContactLawState {
+  double fn = 0;   // normal force, compression positive, N/m
+  double fs = 0;   // shear force along the contact tangent, N/m
+  double us = 0;   // accumulated shear displacement, m (for reports)
+  std::uint8_t state = 0;   // ContactState bits
+  std::uint8_t failed = 0;  // 1 once strengths are residual
+};
+
+// One update. `overlap` = gap_ref - gap (m, positive = closing beyond the stress-free gap);
+// `dus` = shear displacement increment this step (m); `length` = contact length (m).
+// Normal force is total (fn = kn * overlap * length), shear incremental (dfs = -ks * dus * length).
+void coulomb_slip(const JointMaterial& j, double length, double overlap, double dus, ContactLawState& s);
+
+}  // namespace archdem

@@ -1,0 +1,122 @@
+#pragma once
+// The model in structure-of-arrays form. Every entity has a position in its container (Index) and a
+// global id (GlobalId) that stays the same across ranks, files and restarts. In a serial run, and in
+// the case file, gid == index.
+#include <array>
+#include <string>
+#include <vector>
+
+#include "archdem/materials.hpp"
+#include "archdem/types.hpp"
+
+namespace archdem {
+
+struct Gridpoints {
+  std::vector<GlobalId> gid;
+  std::vector<double> x, y;        // current position, m
+  std::vector<double> x0, y0;      // reference (initial) position, m
+  std::vector<double> ux, uy;      // displacement from the reference position, m
+  std::vector<double> vx, vy;      // velocity at t - dt/2, m/s
+  std::vector<double> mass;        // lumped mass per unit width, kg/m (from zones)
+  std::vector<double> fx, fy;      // unbalanced force of the current step, N/m
+  std::vector<double> fx_load, fy_load;  // applied external load (besides gravity), N/m
+  std::vector<std::uint8_t> fix;   // Fixity bits
+  std::vector<double> vx_fix, vy_fix;    // prescribed velocity on fixed dofs (0 = fixed), m/s
+  std::vector<double> rx, ry;      // reaction on fixed / prescribed dofs, N/m
+  std::vector<Index> block;        // owning block
+
+  std::size_t size() const { return x.size(); }
+  void resize(std::size_t n);
+};
+
+// Plastic state bits of a zone, kept for plots like the paper's Figure 12.
+enum ZoneState : std::uint8_t {
+  kZoneElastic = 0,
+  kZoneShearNow = 1,     // at the yield surface in shear this step
+  kZoneTensionNow = 2,   // at the tension cut-off this step
+  kZoneShearPast = 4,    // yielded in shear in the past
+  kZoneTensionPast = 8,  // failed in tension in the past
+};
+
+struct Zones {
+  std::vector<GlobalId> gid;
+  std::vector<std::array<Index, 3>> gp;  // counter-clockwise gridpoints
+  std::vector<Index> material;           // into Model::zone_materials
+  std::vector<Index> block;
+  std::vector<double> sxx, syy, sxy, szz;  // Cauchy stress, Pa (tension positive); szz out of plane
+  std::vector<std::uint8_t> state;         // ZoneState bits
+  std::vector<double> area0;               // reference area, m^2
+
+  std::size_t size() const { return gp.size(); }
+  void resize(std::size_t n);
+};
+
+struct Blocks {
+  std::vector<GlobalId> gid;
+  std::vector<BlockKind> kind;
+  std::vector<Index> material;           // zone material of the block
+  // Boundary: a counter-clockwise ring of gridpoints per block, in CSR form.
+  std::vector<Index> ring_offset;        // size nblocks+1
+  std::vector<Index> ring_gp;            // boundary gridpoints
+  // Zones of a block, in CSR form.
+  std::vector<Index> zone_offset;        // size nblocks+1
+  std::vector<Index> zone_list;
+
+  std::size_t size() const { return kind.size(); }
+  Index ring_size(Index b) const { return ring_offset[b + 1] - ring_offset[b]; }
+};
+
+// Contact states (bits), kept so cracks can be drawn.
+enum ContactState : std::uint8_t {
+  kContactIntact = 0,
+  kContactSlipNow = 1,    // slipping this step
+  kContactSlipPast = 2,   // slipped at some time
+  kContactTension = 4,    // opened in tension (failed) at some time
+  kContactOpen = 8,       // currently separated (no normal force)
+};
+
+enum class ContactType : std::uint8_t { CornerEdge = 0, CornerCorner = 1 };
+
+// Point contacts: a boundary gridpoint ("corner") of block A against block B, either against an edge
+// (e0,e1) of B at parameter xi, or against a corner of B (e0 == e1). Persisting across re-detection by
+// the key (corner gridpoint gid, block B gid).
+struct Contacts {
+  std::vector<Index> corner;       // gridpoint of block A
+  std::vector<Index> block_a, block_b;
+  std::vector<Index> e0, e1;       // gridpoints of the facing edge of B (e0 == e1 for corner-corner)
+  std::vector<ContactType> type;
+  std::vector<double> xi;          // position along the edge, 0 at e0, 1 at e1
+  std::vector<double> nx, ny;      // unit normal, from B towards A
+  std::vector<double> gap;         // current gap, m (negative = overlap)
+  std::vector<double> gap_ref;     // stress-free gap (initial geometry for contacts present at start), m
+  std::vector<double> length;      // tributary length (area per unit width), m
+  std::vector<Index> joint;        // into Model::joint_materials
+  std::vector<double> fn, fs;      // normal force (compression positive) and shear force, N/m
+  std::vector<double> us;          // accumulated shear displacement, m
+  std::vector<std::uint8_t> state; // ContactState bits
+  std::vector<std::uint8_t> failed;  // 1 once strengths dropped to residual values
+
+  std::size_t size() const { return corner.size(); }
+  void resize(std::size_t n);
+  void clear() { resize(0); }
+};
+
+struct Model {
+  Gridpoints gp;
+  Zones zones;
+  Blocks blocks;
+  Contacts contacts;
+  std::vector<ZoneMaterial> zone_materials;
+  std::vector<JointMaterial> joint_materials;
+  // Joint material for each interface kind (index into joint_materials), or -1 when not used.
+  std::array<Index, 5> interface_joint{-1, -1, -1, -1, -1};
+  double gravity_x = 0.0, gravity_y = -9.81;  // m/s^2
+  double width = 1.0;          // out-of-plane width, m: used only to report full-structure forces
+  double rounding = 0.0;       // rounding length d, m (contact recognition and normals only)
+  std::string name;
+};
+
+// Interface kind from the kinds of two blocks (order-independent).
+InterfaceKind interface_kind(BlockKind a, BlockKind b);
+
+}  // namespace archdem

@@ -1,0 +1,18 @@
+# Every TEST() becomes its own ctest (gtest_discover_tests), so adding a test needs no CMake edit.
+# Labels: unit (kernels), verification (analytical solutions), mpi (rank counts), regression.
+set(ARCHDEM_TEST_DATA ${CMAKE_CURRENT_SOURCE_DIR}/data)
+foreach(kind unit verification regression)
+  file(GLOB ${kind}_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/${kind}/*.cpp)
+  if(${kind}_SOURCES)
+    add_executable(archdem_${kind}_tests ${${kind}_SOURCES})
+    target_link_libraries(archdem_${kind}_tests PRIVATE archdem GTest::gtest_main)
+    target_include_directories(archdem_${kind}_tests PRIVATE ${PROJECT_SOURCE_DIR}/src ${CMAKE_CURRENT_SOURCE_DIR})
+    target_compile_definitions(archdem_${kind}_tests PRIVATE
+      ARCHDEM_SOURCE_DIR="${PROJECT_SOURCE_DIR}" ARCHDEM_BINARY_DIR="${PROJECT_BINARY_DIR}")
+    gtest_discover_tests(archdem_${kind}_tests TEST_PREFIX "${kind}." PROPERTIES LABELS ${kind}
+                         DISCOVERY_TIMEOUT 60)
+  endif()
+endforeach()
+if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/mpi/CMakeLists.txt)
+  add_subdirectory(mpi)
+endif()
