@@ -1,0 +1,63 @@
+#pragma once
+// The one interface between the solver and inter-rank communication (ExaMiniMD style). The MPI
+// implementation lives in src/parallel/ (the only place that includes <mpi.h>); SerialCommunicator
+// lets the same solver run without MPI. Physics kernels never see this.
+#include <cstdint>
+#include <memory>
+#include <span>
+#include <string>
+
+namespace archdem {
+
+class Communicator {
+ public:
+  virtual ~Communicator() = default;
+  virtual int rank() const = 0;
+  virtual int size() const = 0;
+  // Element-wise reductions over ranks, in place. Max/min are exact in any order.
+  virtual void max(std::span<double> v) = 0;
+  virtual void min(std::span<double> v) = 0;
+  // Integer sums are exact in any order: the base of reproducible floating-point sums (ExactSum).
+  virtual void sum(std::span<std::int64_t> v) = 0;
+  virtual void barrier() = 0;
+  // Collective stop on error: every rank must call it when one rank fails (no MPI hang).
+  virtual bool any(bool flag) = 0;
+};
+
+class SerialCommunicator final : public Communicator {
+ public:
+  int rank() const override { return 0; }
+  int size() const override { return 1; }
+  void max(std::span<double>) override {}
+  void min(std::span<double>) override {}
+  void sum(std::span<std::int64_t>) override {}
+  void barrier() override {}
+  bool any(bool flag) override { return flag; }
+};
+
+// Reproducible global sums of per-entity terms: each term is rounded to a fixed-point grid set by the
+// global maximum magnitude, the integers are summed exactly. The result depends only on the set of
+// terms, never on their order or on how they are split over ranks (docs/parallel.md).
+// Relative resolution: 2^-(62 - log2(max_terms)) of the largest term.
+class ExactSum {
+ public:
+  static constexpr int kMax = 8;
+  explicit ExactSum(int nquantities, double max_terms = 1 << 24);
+  // Pass 1: the largest magnitude of quantity q among the local terms.
+  void observe(int q, double term) {
+    const double a = term < 0 ? -term : term;
+    if (a > amax_[q]) amax_[q] = a;
+  }
+  void agree_scale(Communicator& comm);  // global max -> fixed-point scale (collective)
+  // Pass 2: add a term of quantity q (after agree_scale).
+  void add(int q, double term);
+  void finish(Communicator& comm, std::span<double> out);  // collective
+ private:
+  int n_;
+  double headroom_;
+  double amax_[kMax] = {};
+  double scale_[kMax] = {};
+  std::int64_t acc_[kMax] = {};
+};
+
+}  // namespace archdem

@@ -1,0 +1,48 @@
+#pragma once
+// The physics kernels of one explicit step, as loops over structure-of-arrays data.
+// No MPI, no I/O, no allocation. Summation order into each gridpoint is fixed: zones in index order
+// (= global-id order), then contacts in index order, then body forces. This is what makes results
+// independent of the partition (docs/parallel.md).
+#include <span>
+#include <vector>
+
+#include "archdem/case.hpp"
+#include "archdem/model.hpp"
+
+namespace archdem {
+
+// Zone kinematics and stresses: strain increment and rotation from velocities (t - dt/2) on the current
+// geometry, Jaumann stress rotation, the zone law, and nodal forces -A sigma grad(N) added to gp.fx/fy.
+// When `fmag` is not empty, the magnitude of each force contribution is added to fmag[gp] (for the
+// unbalanced-force ratio). `zones` restricts the loop (all zones when empty).
+void zone_stress_and_forces(Model& m, double dt, std::span<double> fmag);
+
+// Contact forces: relative displacement increment at each contact from velocities, Coulomb-slip law,
+// forces to the corner gridpoint and, by linear interpolation, to the two gridpoints of the facing edge.
+void contact_forces(Model& m, double dt, std::span<double> fmag);
+
+// Gravity and applied loads (body forces use the real, unscaled mass `gravity_mass`).
+void body_forces(Model& m, std::span<const double> gravity_mass, std::span<double> fmag);
+
+// Nodal stiffness upper bound (Gershgorin row sums) from zones and from contacts (paper eq 12: K_N).
+void nodal_stiffness_zones(const Model& m, std::span<double> k);
+void nodal_stiffness_contacts(const Model& m, std::span<double> k);
+
+// Lumped gridpoint masses from zone densities and areas (rho A / 3 per corner), per unit width.
+void lumped_masses(const Model& m, std::span<double> mass);
+
+// Time step of eq 12: dt = 2 f_R min_i sqrt(m_i / k_i) over gridpoints with k_i > 0.
+double stable_timestep(std::span<const double> mass, std::span<const double> k, double factor);
+
+struct MotionStats {
+  double max_step_move = 0;  // largest |dx| of one gridpoint this step, m
+  Index max_step_move_gp = -1;
+  double ke = 0;             // kinetic energy per unit width, J/m
+};
+
+// Central-difference update (eqs 9-11) with mass-proportional damping alpha (eq 7), or local damping
+// when local_alpha > 0, prescribed velocities on fixed dofs, reactions on fixed dofs.
+MotionStats integrate(Model& m, std::span<const double> inertial_mass, double dt, double alpha,
+                      double local_alpha);
+
+}  // namespace archdem

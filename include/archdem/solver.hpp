@@ -1,0 +1,84 @@
+#pragma once
+// The solver: the explicit step (one short function, a timer per phase) and the stages of a case.
+#include <array>
+#include <chrono>
+#include <functional>
+#include <string>
+#include <vector>
+
+#include "archdem/case.hpp"
+#include "archdem/communicator.hpp"
+
+namespace archdem {
+
+enum Phase { kPhaseHaloForward, kPhaseZones, kPhaseContacts, kPhaseReverse, kPhaseIntegrate,
+             kPhaseReduce, kPhaseDetect, kPhaseCount };
+const char* phase_name(int p);
+
+struct StageResult {
+  std::string name;
+  std::int64_t steps = 0;
+  bool reached = false;     // equilibrium reached / loading criterion met
+  double final_ratio = 0;
+  std::string stop_reason;  // "equilibrium", "displacement limit", "load drop", "step limit"
+};
+
+struct History {
+  std::string name;
+  std::vector<double> values;
+};
+
+// Hooks a parallel run plugs in; the serial solver leaves them empty.
+struct SolverHooks {
+  std::function<void(Model&)> halo_forward;   // ghost gridpoint state (x, v, u) up to date
+  std::function<void(Model&)> after_detect;   // rebuild halo after re-detection
+  std::function<bool(Index)> owns_gridpoint;  // which gridpoints this rank owns (all when empty)
+};
+
+class Solver {
+ public:
+  Solver(CaseSpec& c, Communicator& comm, SolverHooks hooks = {});
+
+  // Masses, initial contact detection, time step. Called by the constructor.
+  void initialise();
+  // One explicit step. When `measure` is set, the unbalanced-force ratio of this step is computed.
+  void step(bool measure);
+  StageResult run_stage(const StageSpec& s, std::int64_t step_budget = -1);
+  std::vector<StageResult> run_all(std::int64_t max_steps = -1);
+
+  double dt() const { return dt_; }
+  double time() const { return time_; }
+  std::int64_t steps() const { return step_; }
+  double ratio() const { return ratio_; }
+  double alpha() const { return alpha_; }
+  double kinetic_energy() const { return ke_; }
+  const std::vector<History>& histories() const { return histories_; }
+  const std::array<double, kPhaseCount>& phase_seconds() const { return phase_s_; }
+  std::int64_t remaps() const { return remaps_; }
+  // Load on a group (full width, N): minus the sum of the y reactions, positive when pushing down.
+  double group_load_y(const std::string& group);
+  double group_displacement_y(const std::string& group);  // mean uy of the group, m
+  double peak_load() const { return peak_load_; }
+  double displacement_at_peak() const { return disp_at_peak_; }
+  std::function<void(const StageSpec&, const Solver&)> progress;  // called at every ratio check
+
+ private:
+  void compute_ratio_and_alpha(bool measure);
+  void update_timestep();
+  void record_histories();
+  void check_motion(double max_move, Index gp);
+
+  CaseSpec& c_;
+  Model& m_;
+  Communicator& comm_;
+  SolverHooks hooks_;
+  std::vector<double> gravity_mass_, inertial_mass_, stiffness_, fmag_, fx_prev_, fy_prev_, uacc_;
+  std::vector<double> unstable_move_;  // per gridpoint: a move per step beyond this is an instability
+  double dt_ = 0, time_ = 0, alpha_ = 0, ratio_ = 1, ke_ = 0;
+  std::int64_t step_ = 0, remaps_ = 0;
+  double peak_load_ = 0, disp_at_peak_ = 0;
+  std::vector<History> histories_;
+  std::array<double, kPhaseCount> phase_s_{};
+};
+
+}  // namespace archdem

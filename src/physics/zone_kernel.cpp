@@ -1,0 +1,99 @@
+// The zone kernel: constant-strain triangles on the current configuration (large displacements of
+// blocks, small strain within a zone), FLAC/UDEC style. Equations in docs/theory.md, "Zones".
+#include <cmath>
+
+#include "archdem/kernels.hpp"
+#include "archdem/zone_law.hpp"
+
+namespace archdem {
+
+namespace {
+// Shape-function gradients of a triangle: dN_i/dx = (y_j - y_k) / 2A, dN_i/dy = (x_k - x_j) / 2A.
+struct TriangleGradients {
+  double area;
+  double bx[3], by[3];
+};
+
+inline TriangleGradients gradients(const double* x, const double* y, const std::array<Index, 3>& g) {
+  const double xa = x[g[0]], ya = y[g[0]], xb = x[g[1]], yb = y[g[1]], xc = x[g[2]], yc = y[g[2]];
+  const double two_a = (xb - xa) * (yc - ya) - (xc - xa) * (yb - ya);
+  const double inv = 1.0 / two_a;
+  TriangleGradients t;
+  t.area = 0.5 * two_a;
+  t.bx[0] = (yb - yc) * inv; t.by[0] = (xc - xb) * inv;
+  t.bx[1] = (yc - ya) * inv; t.by[1] = (xa - xc) * inv;
+  t.bx[2] = (ya - yb) * inv; t.by[2] = (xb - xa) * inv;
+  return t;
+}
+}  // namespace
+
+void zone_stress_and_forces(Model& m, double dt, std::span<double> fmag) {
+  Zones& z = m.zones;
+  Gridpoints& p = m.gp;
+  const double* x = p.x.data();
+  const double* y = p.y.data();
+  const double* vx = p.vx.data();
+  const double* vy = p.vy.data();
+  double* fx = p.fx.data();
+  double* fy = p.fy.data();
+  const bool with_mag = !fmag.empty();
+  const std::size_t nz = z.size();
+  for (std::size_t e = 0; e < nz; ++e) {
+    const auto& g = z.gp[e];
+    const TriangleGradients t = gradients(x, y, g);
+    // Velocity gradient (t - dt/2) on the geometry at t.
+    double lxx = 0, lxy = 0, lyx = 0, lyy = 0;
+    for (int i = 0; i < 3; ++i) {
+      lxx += vx[g[i]] * t.bx[i];
+      lxy += vx[g[i]] * t.by[i];
+      lyx += vy[g[i]] * t.bx[i];
+      lyy += vy[g[i]] * t.by[i];
+    }
+    Stress2D s{z.sxx[e], z.syy[e], z.sxy[e], z.szz[e]};
+    // Jaumann rotation of the stress by the zone's rigid rotation increment (counter-clockwise).
+    const double w = 0.5 * (lyx - lxy) * dt;
+    const double sxx = s.xx, syy = s.yy, sxy = s.xy;
+    s.xx = sxx - 2.0 * sxy * w;
+    s.yy = syy + 2.0 * sxy * w;
+    s.xy = sxy + (sxx - syy) * w;
+    const StrainIncrement de{lxx * dt, lyy * dt, 0.5 * (lxy + lyx) * dt};
+    const std::uint8_t now = zone_law(m.zone_materials[z.material[e]], de, s);
+    z.sxx[e] = s.xx; z.syy[e] = s.yy; z.sxy[e] = s.xy; z.szz[e] = s.zz;
+    // "Now" bits are this step's; "past" bits accumulate (kZoneShearNow << 2 == kZoneShearPast).
+    z.state[e] = static_cast<std::uint8_t>((z.state[e] & (kZoneShearPast | kZoneTensionPast)) | now | (now << 2));
+    // Nodal forces: f_i = -A sigma grad(N_i), per unit width.
+    for (int i = 0; i < 3; ++i) {
+      const double gfx = -t.area * (s.xx * t.bx[i] + s.xy * t.by[i]);
+      const double gfy = -t.area * (s.xy * t.bx[i] + s.yy * t.by[i]);
+      fx[g[i]] += gfx;
+      fy[g[i]] += gfy;
+      if (with_mag) fmag[g[i]] += std::sqrt(gfx * gfx + gfy * gfy);
+    }
+  }
+}
+
+void lumped_masses(const Model& m, std::span<double> mass) {
+  std::fill(mass.begin(), mass.end(), 0.0);
+  const Zones& z = m.zones;
+  for (std::size_t e = 0; e < z.size(); ++e) {
+    const auto t = gradients(m.gp.x.data(), m.gp.y.data(), z.gp[e]);
+    const double third = m.zone_materials[z.material[e]].density * t.area / 3.0;
+    for (Index g : z.gp[e]) mass[g] += third;
+  }
+}
+
+void nodal_stiffness_zones(const Model& m, std::span<double> k) {
+  // Gershgorin bound of the assembled CST stiffness: row sums of |K_ij| are bounded by
+  // A (lambda + 2G) (|N_i,x| + |N_i,y|) sum_j (|N_j,x| + |N_j,y|), so omega_max^2 <= max_i k_i / m_i.
+  const Zones& z = m.zones;
+  for (std::size_t e = 0; e < z.size(); ++e) {
+    const auto t = gradients(m.gp.x.data(), m.gp.y.data(), z.gp[e]);
+    const double pm = m.zone_materials[z.material[e]].p_modulus();
+    double sum = 0;
+    for (int j = 0; j < 3; ++j) sum += std::abs(t.bx[j]) + std::abs(t.by[j]);
+    for (int i = 0; i < 3; ++i)
+      k[z.gp[e][i]] += t.area * pm * (std::abs(t.bx[i]) + std::abs(t.by[i])) * sum;
+  }
+}
+
+}  // namespace archdem

@@ -1,0 +1,36 @@
+#include <cmath>
+#include <stdexcept>
+
+#include "archdem/communicator.hpp"
+
+namespace archdem {
+
+ExactSum::ExactSum(int nquantities, double max_terms) : n_(nquantities) {
+  if (n_ < 1 || n_ > kMax) throw std::invalid_argument("ExactSum: bad number of quantities");
+  // Each quantised term is below 2^(62 - log2 max_terms) in magnitude so the int64 sum cannot overflow.
+  headroom_ = std::ldexp(1.0, 62 - static_cast<int>(std::ceil(std::log2(max_terms))));
+}
+
+void ExactSum::agree_scale(Communicator& comm) {
+  comm.max(std::span<double>(amax_, n_));
+  for (int q = 0; q < n_; ++q) {
+    if (amax_[q] > 0 && std::isfinite(amax_[q])) {
+      int e;
+      std::frexp(amax_[q], &e);  // amax < 2^e
+      scale_[q] = headroom_ / std::ldexp(1.0, e);  // a power of two: scaling is exact
+    } else {
+      scale_[q] = 0.0;
+    }
+    acc_[q] = 0;
+  }
+}
+
+void ExactSum::add(int q, double term) { acc_[q] += std::llround(term * scale_[q]); }
+
+void ExactSum::finish(Communicator& comm, std::span<double> out) {
+  comm.sum(std::span<std::int64_t>(acc_, n_));
+  for (int q = 0; q < n_; ++q)
+    out[q] = scale_[q] > 0 ? static_cast<double>(acc_[q]) / scale_[q] : (std::isfinite(amax_[q]) ? 0.0 : NAN);
+}
+
+}  // namespace archdem

@@ -1,0 +1,380 @@
+// The solver: the step and the stages. Physics in src/physics (kernels.hpp), detection in
+// src/contact, communication behind Communicator / SolverHooks.
+#include "archdem/solver.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+#include <sstream>
+
+#include "archdem/contact_detection.hpp"
+#include "archdem/kernels.hpp"
+
+namespace archdem {
+
+namespace {
+using Clock = std::chrono::steady_clock;
+struct PhaseTimer {
+  double& acc;
+  Clock::time_point t0 = Clock::now();
+  ~PhaseTimer() { acc += std::chrono::duration<double>(Clock::now() - t0).count(); }
+};
+}  // namespace
+
+const char* phase_name(int p) {
+  static const char* names[] = {"halo-forward", "zones", "contacts", "halo-reverse",
+                                "integrate", "reductions", "detection"};
+  return names[p];
+}
+
+Solver::Solver(CaseSpec& c, Communicator& comm, SolverHooks hooks)
+    : c_(c), m_(c.model), comm_(comm), hooks_(std::move(hooks)) {
+  initialise();
+}
+
+void Solver::initialise() {
+  const std::size_t n = m_.gp.size();
+  gravity_mass_.assign(n, 0.0);
+  lumped_masses(m_, gravity_mass_);
+  m_.gp.mass = gravity_mass_;
+  fmag_.assign(n, 0.0);
+  fx_prev_.assign(n, 0.0);
+  fy_prev_.assign(n, 0.0);
+  uacc_.assign(m_.blocks.size(), 0.0);
+  for (std::size_t i = 0; i < n; ++i)
+    if (!(gravity_mass_[i] > 0))
+      throw InputError("gridpoint " + std::to_string(m_.gp.gid[i]) + " has no mass (belongs to no zone)");
+  // A gridpoint moving more than 10% of its shortest zone edge in one step is not physics: at a stable
+  // time step waves cross at most one zone per step and material velocities are far below wave speeds.
+  unstable_move_.assign(n, std::numeric_limits<double>::infinity());
+  for (const auto& g : m_.zones.gp)
+    for (int i = 0; i < 3; ++i) {
+      const Index a = g[i], b = g[(i + 1) % 3];
+      const double l = std::hypot(m_.gp.x[a] - m_.gp.x[b], m_.gp.y[a] - m_.gp.y[b]);
+      unstable_move_[a] = std::min(unstable_move_[a], 0.1 * l);
+      unstable_move_[b] = std::min(unstable_move_[b], 0.1 * l);
+    }
+  {
+    PhaseTimer t{phase_s_[kPhaseDetect]};
+    detect_contacts(m_, true);
+    if (hooks_.after_detect) hooks_.after_detect(m_);
+  }
+  update_timestep();
+  histories_.clear();
+  histories_.push_back({"step", {}});
+  histories_.push_back({"time", {}});
+  for (const auto& h : c_.histories) histories_.push_back({h.name, {}});
+}
+
+void Solver::update_timestep() {
+  const std::size_t n = m_.gp.size();
+  stiffness_.assign(n, 0.0);
+  nodal_stiffness_zones(m_, stiffness_);
+  nodal_stiffness_contacts(m_, stiffness_);
+  inertial_mass_ = gravity_mass_;
+  const double f = c_.params.timestep_factor;
+  if (c_.params.density_scaling > 0) {
+    // Mass scaling for quasi-static stages: raise small nodal masses so that every gridpoint is stable
+    // at the target step; gravity keeps the real masses (docs/theory.md, "Density scaling").
+    const double target = c_.params.density_scaling;
+    for (std::size_t i = 0; i < n; ++i)
+      inertial_mass_[i] = std::max(gravity_mass_[i], stiffness_[i] * std::pow(target / (2.0 * f), 2));
+  }
+  double dt = stable_timestep(inertial_mass_, stiffness_, f);
+  comm_.min(std::span<double>(&dt, 1));
+  if (!(dt > 0) || !std::isfinite(dt)) throw InputError("no stable time step: model has no stiffness");
+  dt_ = dt;
+}
+
+void Solver::check_motion(double max_move, Index gp) {
+  const bool bad = gp >= 0 && !(max_move <= unstable_move_[gp]);
+  if (!comm_.any(bad)) return;
+  std::ostringstream os;
+  if (bad) {
+    os << "numerical instability at step " << step_ << ": gridpoint " << m_.gp.gid[gp] << " of block "
+       << m_.blocks.gid[m_.gp.block[gp]] << " moved " << max_move
+       << " m in one step (limit " << unstable_move_[gp] << " m, 10% of its shortest zone edge); "
+       << "time step " << dt_ << " s too large or the model is diverging";
+  } else {
+    os << "numerical instability at step " << step_ << " on another rank";
+  }
+  throw RunError(os.str());
+}
+
+void Solver::step(bool measure) {
+  Gridpoints& p = m_.gp;
+  const std::size_t n = p.size();
+  if (hooks_.halo_forward) {
+    PhaseTimer t{phase_s_[kPhaseHaloForward]};
+    hooks_.halo_forward(m_);
+  }
+  std::fill(p.fx.begin(), p.fx.end(), 0.0);
+  std::fill(p.fy.begin(), p.fy.end(), 0.0);
+  std::span<double> fmag;
+  if (measure) {
+    std::fill(fmag_.begin(), fmag_.end(), 0.0);
+    fmag = fmag_;
+  }
+  {
+    PhaseTimer t{phase_s_[kPhaseZones]};
+    zone_stress_and_forces(m_, dt_, fmag);
+  }
+  {
+    PhaseTimer t{phase_s_[kPhaseContacts]};
+    update_contact_geometry(m_);
+    contact_forces(m_, dt_, fmag);
+  }
+  {
+    PhaseTimer t{phase_s_[kPhaseIntegrate]};
+    body_forces(m_, gravity_mass_, fmag);
+  }
+  {
+    PhaseTimer t{phase_s_[kPhaseReduce]};
+    compute_ratio_and_alpha(measure);
+  }
+  MotionStats st;
+  {
+    PhaseTimer t{phase_s_[kPhaseIntegrate]};
+    const bool local = c_.params.damping == DampingKind::Local;
+    st = integrate(m_, inertial_mass_, dt_, local ? 0.0 : alpha_, local ? c_.params.local_damping : 0.0);
+  }
+  check_motion(st.max_step_move, st.max_step_move_gp);
+  ke_ = st.ke;
+  ++step_;
+  time_ += dt_;
+  // Remap trigger (eq 6): accumulated largest corner motion per block.
+  bool remap = false;
+  const double limit = c_.params.remap_fraction * m_.rounding;
+  for (std::size_t b = 0; b < m_.blocks.size(); ++b) {
+    double mx = 0;
+    for (Index k = m_.blocks.ring_offset[b]; k < m_.blocks.ring_offset[b + 1]; ++k) {
+      const Index g = m_.blocks.ring_gp[k];
+      mx = std::max(mx, std::max(std::abs(p.vx[g]), std::abs(p.vy[g])));
+    }
+    uacc_[b] += mx * dt_;
+    remap = remap || uacc_[b] > limit;
+  }
+  double flag = remap ? 1.0 : 0.0;
+  comm_.max(std::span<double>(&flag, 1));
+  if (flag > 0) {
+    PhaseTimer t{phase_s_[kPhaseDetect]};
+    detect_contacts(m_, false);
+    if (hooks_.after_detect) hooks_.after_detect(m_);
+    std::fill(uacc_.begin(), uacc_.end(), 0.0);
+    update_timestep();
+    ++remaps_;
+  }
+  (void)n;
+}
+
+void Solver::compute_ratio_and_alpha(bool measure) {
+  const Gridpoints& p = m_.gp;
+  const std::size_t n = p.size();
+  auto owned = [&](std::size_t i) { return !hooks_.owns_gridpoint || hooks_.owns_gridpoint(static_cast<Index>(i)); };
+  const bool adaptive = c_.params.damping == DampingKind::Adaptive;
+  if (adaptive) {
+    // Adaptive mass-proportional damping: alpha = 2 omega_0, omega_0^2 the Rayleigh quotient of the last
+    // step's motion, sum(dx . -df) / sum(m dx^2), over free dofs (docs/theory.md, "Damping").
+    ExactSum sums(2);
+    auto term = [&](std::size_t i, double& num, double& den) {
+      num = den = 0;
+      const double dxx = p.vx[i] * dt_, dxy = p.vy[i] * dt_;
+      if (!(p.fix[i] & kFixX)) {
+        num -= dxx * (p.fx[i] - fx_prev_[i]);
+        den += inertial_mass_[i] * dxx * dxx;
+      }
+      if (!(p.fix[i] & kFixY)) {
+        num -= dxy * (p.fy[i] - fy_prev_[i]);
+        den += inertial_mass_[i] * dxy * dxy;
+      }
+    };
+    for (std::size_t i = 0; i < n; ++i) {
+      if (!owned(i)) continue;
+      double a, b;
+      term(i, a, b);
+      sums.observe(0, a);
+      sums.observe(1, b);
+    }
+    sums.agree_scale(comm_);
+    for (std::size_t i = 0; i < n; ++i) {
+      if (!owned(i)) continue;
+      double a, b;
+      term(i, a, b);
+      sums.add(0, a);
+      sums.add(1, b);
+    }
+    double out[2];
+    sums.finish(comm_, out);
+    const double w2 = (out[1] > 0 && out[0] > 0) ? out[0] / out[1] : 0.0;
+    alpha_ = std::min(2.0 * std::sqrt(w2), 1.9 / dt_);
+    std::copy(p.fx.begin(), p.fx.end(), fx_prev_.begin());
+    std::copy(p.fy.begin(), p.fy.end(), fy_prev_.begin());
+  } else {
+    alpha_ = 0.0;
+  }
+  if (!measure) return;
+  // Unbalanced-force ratio: largest nodal unbalanced force over the mean typical nodal force, the
+  // typical force at a gridpoint being the sum of the magnitudes of all forces acting on it.
+  double fmax = 0;
+  ExactSum mean(2);
+  for (std::size_t i = 0; i < n; ++i) {
+    if (!owned(i) || p.fix[i] == kFixXY) continue;
+    const double fx = (p.fix[i] & kFixX) ? 0.0 : p.fx[i];
+    const double fy = (p.fix[i] & kFixY) ? 0.0 : p.fy[i];
+    fmax = std::max(fmax, std::hypot(fx, fy));
+    mean.observe(0, fmag_[i]);
+    mean.observe(1, 1.0);
+  }
+  mean.agree_scale(comm_);
+  for (std::size_t i = 0; i < n; ++i) {
+    if (!owned(i) || p.fix[i] == kFixXY) continue;
+    mean.add(0, fmag_[i]);
+    mean.add(1, 1.0);
+  }
+  double out[2];
+  mean.finish(comm_, out);
+  comm_.max(std::span<double>(&fmax, 1));
+  const double typical = out[1] > 0 ? out[0] / out[1] : 0.0;
+  ratio_ = typical > 0 ? fmax / typical : 0.0;
+  if (!std::isfinite(ratio_)) throw RunError("unbalanced-force ratio is not finite at step " + std::to_string(step_));
+}
+
+double Solver::group_load_y(const std::string& name) {
+  const GridpointGroup* g = c_.group(name);
+  if (!g) throw InputError("unknown gridpoint group '" + name + "'");
+  ExactSum s(1);
+  auto owned = [&](Index i) { return !hooks_.owns_gridpoint || hooks_.owns_gridpoint(i); };
+  for (Index i : g->gp)
+    if (owned(i)) s.observe(0, m_.gp.ry[i]);
+  s.agree_scale(comm_);
+  for (Index i : g->gp)
+    if (owned(i)) s.add(0, m_.gp.ry[i]);
+  double out;
+  s.finish(comm_, std::span<double>(&out, 1));
+  return -out * m_.width;
+}
+
+double Solver::group_displacement_y(const std::string& name) {
+  const GridpointGroup* g = c_.group(name);
+  if (!g) throw InputError("unknown gridpoint group '" + name + "'");
+  ExactSum s(2);
+  auto owned = [&](Index i) { return !hooks_.owns_gridpoint || hooks_.owns_gridpoint(i); };
+  for (Index i : g->gp)
+    if (owned(i)) { s.observe(0, m_.gp.uy[i]); s.observe(1, 1.0); }
+  s.agree_scale(comm_);
+  for (Index i : g->gp)
+    if (owned(i)) { s.add(0, m_.gp.uy[i]); s.add(1, 1.0); }
+  double out[2];
+  s.finish(comm_, out);
+  return out[1] > 0 ? out[0] / out[1] : 0.0;
+}
+
+void Solver::record_histories() {
+  histories_[0].values.push_back(static_cast<double>(step_));
+  histories_[1].values.push_back(time_);
+  for (std::size_t k = 0; k < c_.histories.size(); ++k) {
+    const HistorySpec& h = c_.histories[k];
+    double v = 0;
+    switch (h.kind) {
+      case HistoryKind::GroupReactionY: v = group_load_y(h.group); break;
+      case HistoryKind::GroupDisplacementY: v = group_displacement_y(h.group); break;
+      case HistoryKind::GridpointUy:
+      case HistoryKind::GridpointUx: {
+        // Exactly one rank owns the gridpoint; max over ranks of (value or -inf) picks it.
+        const bool own = !hooks_.owns_gridpoint || hooks_.owns_gridpoint(h.gridpoint);
+        double val = -std::numeric_limits<double>::infinity();
+        if (own) val = h.kind == HistoryKind::GridpointUy ? m_.gp.uy[h.gridpoint] : m_.gp.ux[h.gridpoint];
+        comm_.max(std::span<double>(&val, 1));
+        v = val;
+        break;
+      }
+      case HistoryKind::UnbalancedRatio: v = ratio_; break;
+      case HistoryKind::Time: v = time_; break;
+      case HistoryKind::Step: v = static_cast<double>(step_); break;
+      default: v = NAN;
+    }
+    histories_[k + 2].values.push_back(v);
+  }
+}
+
+StageResult Solver::run_stage(const StageSpec& s, std::int64_t budget) {
+  StageResult r;
+  r.name = s.name;
+  Gridpoints& p = m_.gp;
+  const GridpointGroup* load = nullptr;
+  if (s.kind == StageKind::Loading) {
+    load = c_.group(s.load_group);
+    if (!load) throw InputError("stage '" + s.name + "': unknown load group '" + s.load_group + "'");
+    for (Index i : load->gp) {
+      p.fix[i] = kFixXY;
+      p.vx_fix[i] = s.velocity_x;
+      p.vy_fix[i] = s.velocity_y;
+      p.vx[i] = s.velocity_x;
+      p.vy[i] = s.velocity_y;
+    }
+    peak_load_ = 0;
+    disp_at_peak_ = 0;
+  }
+  if (s.reset_displacements) {
+    std::fill(p.ux.begin(), p.ux.end(), 0.0);
+    std::fill(p.uy.begin(), p.uy.end(), 0.0);
+  }
+  const std::int64_t max_steps = budget >= 0 ? std::min(budget, s.max_steps) : s.max_steps;
+  const std::int64_t check = std::max<std::int64_t>(1, c_.params.ratio_interval);
+  const std::int64_t hist = std::max<std::int64_t>(1, c_.history_interval);
+  r.stop_reason = "step limit";
+  for (std::int64_t k = 1; k <= max_steps; ++k) {
+    const bool measure = (k % check == 0) || k == max_steps;
+    step(measure);
+    if (step_ % hist == 0) record_histories();
+    if (!measure) continue;
+    if (progress) progress(s, *this);
+    if (s.kind == StageKind::Equilibrium) {
+      if (ratio_ < s.ratio_tolerance) {
+        r.reached = true;
+        r.stop_reason = "equilibrium";
+      }
+    } else {
+      const double f = group_load_y(s.load_group);
+      const double d = std::abs(group_displacement_y(s.load_group));
+      if (f > peak_load_) {
+        peak_load_ = f;
+        disp_at_peak_ = d;
+      }
+      if (s.max_displacement > 0 && d >= s.max_displacement) {
+        r.reached = true;
+        r.stop_reason = "displacement limit";
+      } else if (s.load_drop > 0 && peak_load_ > 0 && f < (1.0 - s.load_drop) * peak_load_) {
+        r.reached = true;
+        r.stop_reason = "load drop";
+      }
+    }
+    r.steps = k;
+    r.final_ratio = ratio_;
+    if (r.reached) break;
+  }
+  if (step_ % hist != 0) record_histories();
+  if (load)
+    for (Index i : load->gp) {  // hold the platen where it stopped
+      p.vx_fix[i] = 0;
+      p.vy_fix[i] = 0;
+      p.vx[i] = 0;
+      p.vy[i] = 0;
+    }
+  return r;
+}
+
+std::vector<StageResult> Solver::run_all(std::int64_t max_steps) {
+  std::vector<StageResult> out;
+  std::int64_t left = max_steps;
+  for (const StageSpec& s : c_.stages) {
+    out.push_back(run_stage(s, left));
+    if (left >= 0) {
+      left -= out.back().steps;
+      if (left <= 0) break;
+    }
+  }
+  return out;
+}
+
+}  // namespace archdem
