@@ -37,6 +37,7 @@ struct StageSpec {
   // Loading: prescribed velocity on the gridpoints of group `load_group`.
   std::string load_group;
   double velocity_x = 0.0, velocity_y = 0.0;  // m/s
+  bool prescribe_x = true;          // false: only y is prescribed, x stays free (e.g. a smooth platen)
   double max_displacement = 0.0;    // stop when the loaded group moved this far, m (0 = no limit)
   double load_drop = 0.0;           // stop when load fell this fraction below its peak (0 = never)
   bool reset_displacements = false; // zero displacements at stage start (loading from equilibrium)

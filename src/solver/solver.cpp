@@ -306,10 +306,10 @@ StageResult Solver::run_stage(const StageSpec& s, std::int64_t budget) {
     load = c_.group(s.load_group);
     if (!load) throw InputError("stage '" + s.name + "': unknown load group '" + s.load_group + "'");
     for (Index i : load->gp) {
-      p.fix[i] = kFixXY;
+      p.fix[i] = s.prescribe_x ? kFixXY : static_cast<std::uint8_t>(p.fix[i] | kFixY);
       p.vx_fix[i] = s.velocity_x;
       p.vy_fix[i] = s.velocity_y;
-      p.vx[i] = s.velocity_x;
+      if (s.prescribe_x) p.vx[i] = s.velocity_x;
       p.vy[i] = s.velocity_y;
     }
     peak_load_ = 0;
@@ -358,7 +358,7 @@ StageResult Solver::run_stage(const StageSpec& s, std::int64_t budget) {
     for (Index i : load->gp) {  // hold the platen where it stopped
       p.vx_fix[i] = 0;
       p.vy_fix[i] = 0;
-      p.vx[i] = 0;
+      if (p.fix[i] & kFixX) p.vx[i] = 0;
       p.vy[i] = 0;
     }
   return r;

@@ -1,0 +1,102 @@
+// Verification 3 (direct shear of a joint under constant normal stress) and 4 (tension), on the full
+// engine: two deformable blocks, point contacts from detection, the Coulomb-slip law, dynamic relaxation.
+#include <gtest/gtest.h>
+
+#include "support.hpp"
+
+using namespace archdem;
+using namespace archdem::testing;
+
+namespace {
+// A 1 m x 0.2 m block on a fixed 2 m base; the bottom row of the upper block is the "shear box" group.
+struct ShearBox {
+  CaseSpec c;
+  Index top = -1, base = -1;
+  std::vector<Index> bottom_row;
+};
+
+ShearBox make_box(double sigma_n, double c_coh, double phi, double ft, double phi_res) {
+  ShearBox s;
+  Model& m = s.c.model;
+  m.gravity_y = 0.0;  // pure joint test: the normal stress is the applied one
+  m.rounding = 0.002;
+  m.zone_materials.push_back({ZoneLaw::Elastic, 2000.0, 10e9, 0.2});
+  add_joint(m, 1e9, 1e9, phi, c_coh, ft, phi_res);
+  s.base = add_rect_block(m, -0.5, -0.2, 1.5, 0.0, 16, 2, BlockKind::Generic, 0);
+  s.top = add_rect_block(m, 0.0, 0.0, 1.0, 0.2, 8, 2, BlockKind::Generic, 0);
+  for (Index g : block_gridpoints(m, s.base, [](double, double) { return true; })) m.gp.fix[g] = kFixXY;
+  // Normal stress as nodal loads on the top face, by tributary length (h = 0.125 m).
+  for (Index g : block_gridpoints(m, s.top, [](double, double y) { return y > 0.2 - 1e-9; })) {
+    const double x = m.gp.x0[g];
+    const double trib = (x < 1e-9 || x > 1.0 - 1e-9) ? 0.0625 : 0.125;
+    m.gp.fy_load[g] = -sigma_n * trib;
+  }
+  s.bottom_row = block_gridpoints(m, s.top, [](double, double y) { return y < 1e-9; });
+  s.c.groups.push_back(group_of("shear_box", s.bottom_row));
+  s.c.params.damping = DampingKind::Local;  // quasi-static joint test
+  StageSpec eq;
+  eq.name = "consolidation";
+  eq.ratio_tolerance = 1e-6;
+  eq.max_steps = 200000;
+  s.c.stages.push_back(eq);
+  return s;
+}
+}  // namespace
+
+TEST(Verification, DirectShearPeakAndResidual) {
+  const double sn = 100e3, c = 20e3, phi = 30.0, phi_res = 20.0;
+  ShearBox box = make_box(sn, c, phi, 0.0, phi_res);
+  SerialCommunicator comm;
+  Solver solver(box.c, comm);
+  ASSERT_TRUE(solver.run_stage(box.c.stages[0]).reached);
+  // Normal force carried by the joint equals the applied load (equilibrium of the upper block).
+  EXPECT_NEAR(contact_force_on_block(box.c.model, box.top)[1], sn * 1.0, 1e-4 * sn);
+  StageSpec shear;
+  shear.name = "shear";
+  shear.kind = StageKind::Loading;
+  shear.load_group = "shear_box";
+  shear.velocity_x = 1e-3;
+  shear.max_steps = 1;
+  double peak = 0, last = 0;
+  // Shear to 1 mm: peak at us = tau/ks ~ 0.08 mm, then steady residual sliding.
+  const double umax = 1e-3;
+  while (box.c.model.gp.ux[box.bottom_row[0]] < umax) {
+    solver.run_stage(shear);
+    last = -contact_force_on_block(box.c.model, box.top)[0];
+    peak = std::max(peak, last);
+  }
+  // Tolerance 0.5%: the peak is reached within one step's shear increment (ks v dt L ~ 1e-3 of the peak).
+  const double tan_phi = std::tan(deg2rad(phi)), tan_res = std::tan(deg2rad(phi_res));
+  EXPECT_NEAR(peak, (c + sn * tan_phi) * 1.0, 0.005 * (c + sn * tan_phi));
+  EXPECT_NEAR(last, sn * tan_res * 1.0, 0.005 * sn * tan_res);
+  for (std::size_t i = 0; i < box.c.model.contacts.size(); ++i)
+    if (box.c.model.contacts.fn[i] > 0) EXPECT_TRUE(box.c.model.contacts.state[i] & kContactSlipPast);
+}
+
+TEST(Verification, TensionOpensAtStrengthAndCarriesNothingAfter) {
+  const double ft = 50e3;
+  ShearBox box = make_box(0.0, 1e6, 30.0, ft, 30.0);
+  SerialCommunicator comm;
+  Solver solver(box.c, comm);
+  StageSpec pull;
+  pull.name = "pull";
+  pull.kind = StageKind::Loading;
+  pull.load_group = "shear_box";
+  pull.velocity_y = 1e-3;
+  pull.max_steps = 1;
+  double peak = 0, last = 1;
+  while (box.c.model.gp.uy[box.bottom_row[0]] < 2e-4) {  // elastic limit at ft / kn = 5e-5 m
+    solver.run_stage(pull);
+    last = -contact_force_on_block(box.c.model, box.top)[1];
+    peak = std::max(peak, last);
+  }
+  // The peak tensile force is ft * joint length, within one step's increment (kn v dt L << 0.5%).
+  EXPECT_NEAR(peak, ft * 1.0, 0.005 * ft);
+  EXPECT_NEAR(last, 0.0, 1e-9 * ft);
+  std::size_t opened = 0;
+  for (std::size_t i = 0; i < box.c.model.contacts.size(); ++i) {
+    EXPECT_EQ(box.c.model.contacts.fn[i], 0.0);
+    opened += (box.c.model.contacts.state[i] & kContactTension) ? 1 : 0;
+  }
+  EXPECT_GT(opened, 0u);
+}
