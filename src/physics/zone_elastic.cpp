@@ -1,0 +1,35 @@
+// Isotropic linear elasticity in plane strain, incremental form (docs/theory-zone-laws.md, section 1).
+#include <cmath>
+#include <string>
+
+#include "archdem/model.hpp"
+#include "archdem/types.hpp"
+#include "archdem/zone_law.hpp"
+
+namespace archdem {
+
+namespace {
+
+void check_elastic_material(const ZoneMaterial& m) {
+  if (!(m.young > 0.0) || !std::isfinite(m.young))
+    throw InputError("zone material: Young's modulus must be finite and > 0, got " + std::to_string(m.young));
+  // nu -> 0.5 makes lambda infinite (incompressible); nu <= -1 makes G negative.
+  if (!(m.poisson > -1.0 && m.poisson < 0.5))
+    throw InputError("zone material: Poisson's ratio must be in (-1, 0.5), got " + std::to_string(m.poisson));
+}
+
+}  // namespace
+
+std::uint8_t zone_elastic(const ZoneMaterial& m, const StrainIncrement& de, Stress2D& s) {
+  check_elastic_material(m);
+  const double lambda = m.lame();
+  const double two_g = 2.0 * m.shear();
+  const double lambda_vol = lambda * (de.xx + de.yy);  // lambda times the volumetric increment (dezz = 0)
+  s.xx += lambda_vol + two_g * de.xx;
+  s.yy += lambda_vol + two_g * de.yy;
+  s.xy += two_g * de.xy;
+  s.zz += lambda_vol;
+  return kZoneElastic;
+}
+
+}  // namespace archdem
