@@ -1,0 +1,13 @@
+# Shared by the scripts: where things are, and Open MPI settings for running as root in containers.
+ARCHDEM_ROOT=$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)
+ARCHDEM_BUILD=${ARCHDEM_BUILD:-$ARCHDEM_ROOT/build}
+export OMPI_ALLOW_RUN_AS_ROOT=1 OMPI_ALLOW_RUN_AS_ROOT_CONFIRM=1
+# Containers often forbid the cross-memory-attach single copy of Open MPI's shared-memory transport.
+export OMPI_MCA_btl_vader_single_copy_mechanism=none
+# Debian's python3 has h5py/numpy/matplotlib; another python3 may be first on PATH.
+ARCHDEM_PYTHON=/usr/bin/python3
+archdem_build() {
+  bash "$ARCHDEM_ROOT/scripts/install-deps.sh"
+  cmake -S "$ARCHDEM_ROOT" -B "$ARCHDEM_BUILD" -DCMAKE_BUILD_TYPE=Release
+  cmake --build "$ARCHDEM_BUILD" -j"$(nproc)"
+}
