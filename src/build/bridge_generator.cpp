@@ -1,0 +1,320 @@
+#include "build/bridge_generator.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+#include <string>
+
+#include "archdem/types.hpp"
+
+namespace archdem::build {
+
+double default_rounding(double typical_edge, double shortest_edge) {
+  // Itasca: d about 1% of a typical block edge; contacts need d below half the shortest edge (2d <=
+  // edge, method-notes.md), 0.4 keeps a margin.
+  return std::min(0.01 * typical_edge, 0.4 * shortest_edge);
+}
+
+double fill_surface_y(const BridgeDescription& d, const BridgeGeometry& g, double x) {
+  const auto& gl = d.backfill.ground_line;
+  if (gl.empty()) return d.arch.rise + d.arch.thickness + d.backfill.depth_at_crown;
+  (void)g;
+  for (std::size_t i = 1; i < gl.size(); ++i)
+    if (x <= gl[i][0]) return gl[i - 1][1] + (gl[i][1] - gl[i - 1][1]) * (x - gl[i - 1][0]) / (gl[i][0] - gl[i - 1][0]);
+  return gl.back()[1];
+}
+
+namespace {
+
+// Ring corner polylines: shape Points as given; otherwise concentric circles with radial joints.
+void ring_polylines(const ArchDescription& a, std::vector<XY>& in, std::vector<XY>& ex) {
+  in.clear();
+  ex.clear();
+  if (a.shape == ArchShape::Points) {
+    in = a.intrados;
+    ex = a.extrados;
+    return;
+  }
+  const double f = a.rise, L = a.span;
+  const double R = (L * L / 4.0 + f * f) / (2.0 * f);
+  const double half = a.shape == ArchShape::Semicircular ? kPi / 2 : std::asin(std::min(1.0, L / 2.0 / R));
+  const double cx = L / 2, cy = f - R;
+  for (int i = 0; i <= a.courses; ++i) {
+    const double th = -half + 2.0 * half * i / a.courses;  // from the vertical, positive to the right
+    in.push_back({cx + R * std::sin(th), cy + R * std::cos(th)});
+    ex.push_back({cx + (R + a.thickness) * std::sin(th), cy + (R + a.thickness) * std::cos(th)});
+  }
+  // Exact springings and crown (no round-off in the reported geometry).
+  in.front() = {0.0, 0.0};
+  in.back() = {L, 0.0};
+  if (a.shape == ArchShape::Semicircular) {
+    ex.front() = {-a.thickness, 0.0};
+    ex.back() = {L + a.thickness, 0.0};
+  }
+}
+
+void push_unique(Polygon& p, XY q) {
+  if (p.empty() || std::hypot(p.back()[0] - q[0], p.back()[1] - q[1]) > 1e-12) p.push_back(q);
+}
+
+double polyline_y(const std::vector<XY>& pl, double x) {
+  for (std::size_t i = 1; i < pl.size(); ++i)
+    if (x <= pl[i][0]) return pl[i - 1][1] + (pl[i][1] - pl[i - 1][1]) * (x - pl[i - 1][0]) / (pl[i][0] - pl[i - 1][0]);
+  return pl.back()[1];
+}
+
+}  // namespace
+
+BridgeGeometry bridge_outlines(const BridgeDescription& d) {
+  BridgeGeometry g;
+  const auto& a = d.arch;
+  ring_polylines(a, g.intrados, g.extrados);
+  const Index masonry = d.material_index(a.material);
+  const Index abut_mat = d.material_index(d.abutments.material);
+  const bool fill = d.backfill.model != BackfillModel::None;
+
+  g.first_voussoir = 0;
+  for (int i = 0; i < a.courses; ++i) {
+    BlockOutline b;
+    b.kind = BlockKind::Voussoir;
+    b.material = masonry;
+    b.outline = {g.intrados[i], g.intrados[i + 1], g.extrados[i + 1], g.extrados[i]};
+    if (polygon_area(b.outline) <= 0)
+      throw InputError(d.source_file + ": key 'arch': voussoir " + std::to_string(i) +
+                       " is not a counter-clockwise quadrilateral (check the intrados/extrados points)");
+    g.blocks.push_back(std::move(b));
+  }
+  g.voussoirs = a.courses;
+
+  g.base_y = -d.abutments.depth;
+  const double back = d.abutments.back_width;
+  g.model_left = fill ? -d.backfill.extent : -back;
+  g.model_right = fill ? a.span + d.backfill.extent : a.span + back;
+  const XY sl = g.intrados.front(), el = g.extrados.front();
+  const XY sr = g.intrados.back(), er = g.extrados.back();
+  const double xl = -back, xr = a.span + back;  // abutment back faces
+  if (!(el[0] > xl) || !(er[0] < xr) || el[1] < sl[1] - 1e-12 || er[1] < sr[1] - 1e-12)
+    throw InputError(d.source_file + ": key 'abutments.back_width': the skewback does not fit on the abutment");
+  {
+    BlockOutline b;
+    b.kind = BlockKind::Abutment;
+    b.material = abut_mat;
+    push_unique(b.outline, {xl, g.base_y});
+    push_unique(b.outline, {sl[0], g.base_y});
+    push_unique(b.outline, sl);
+    push_unique(b.outline, el);
+    push_unique(b.outline, {xl, el[1]});
+    g.abutment_left = static_cast<Index>(g.blocks.size());
+    g.blocks.push_back(b);
+    b.outline.clear();
+    push_unique(b.outline, {sr[0], g.base_y});
+    push_unique(b.outline, {xr, g.base_y});
+    push_unique(b.outline, {xr, er[1]});
+    push_unique(b.outline, er);
+    push_unique(b.outline, sr);
+    g.abutment_right = static_cast<Index>(g.blocks.size());
+    g.blocks.push_back(b);
+  }
+
+  // Platen corners (x) must be vertices of the fill surface so both sides share them.
+  double px0 = 0, px1 = 0, py = 0;
+  if (d.platen.present) {
+    const double xc = d.platen.position * a.span;
+    px0 = xc - d.platen.width / 2;
+    px1 = xc + d.platen.width / 2;
+    py = fill_surface_y(d, g, xc);
+  }
+
+  if (fill) {
+    const double crown_ex = polyline_y(g.extrados, a.span / 2);
+    const double crown_surface = fill_surface_y(d, g, a.span / 2);
+    if (crown_surface <= crown_ex)
+      throw InputError(d.source_file + ": key 'backfill.ground_line': the fill surface is below the crown extrados");
+    Polygon& p = g.fill_domain;
+    const bool beside = xl > g.model_left + 1e-12;  // fill beside the abutments, down to the base
+    if (beside) {
+      push_unique(p, {g.model_left, g.base_y});
+      push_unique(p, {xl, g.base_y});
+    }
+    push_unique(p, {xl, el[1]});
+    for (std::size_t i = 0; i < g.extrados.size(); ++i) push_unique(p, g.extrados[i]);
+    push_unique(p, {xr, er[1]});
+    if (beside) {
+      push_unique(p, {xr, g.base_y});
+      push_unique(p, {g.model_right, g.base_y});
+    }
+    // Top, right to left: model end, ground-line vertices, platen corners.
+    std::vector<double> xs = {g.model_right, g.model_left};
+    for (const auto& q : d.backfill.ground_line) xs.push_back(q[0]);
+    if (d.platen.present) {
+      xs.push_back(px0);
+      xs.push_back(px1);
+    }
+    std::sort(xs.begin(), xs.end(), std::greater<double>());
+    xs.erase(std::unique(xs.begin(), xs.end(), [](double u, double v) { return std::abs(u - v) < 1e-12; }), xs.end());
+    for (double x : xs) push_unique(p, {x, fill_surface_y(d, g, x)});
+    if (polygon_area(p) <= 0) throw InputError(d.source_file + ": key 'backfill': the fill domain is degenerate");
+
+    const Index fill_mat = d.material_index(d.backfill.material);
+    g.first_fill = static_cast<Index>(g.blocks.size());
+    if (d.backfill.model == BackfillModel::Block) {
+      g.blocks.push_back({p, BlockKind::Fill, fill_mat});
+      g.fill_blocks = 1;
+    } else {
+      VoronoiParams vp;
+      vp.mean_size = d.backfill.voronoi.cell_size;
+      vp.seed = d.backfill.voronoi.seed;
+      vp.lloyd_iterations = d.backfill.voronoi.lloyd_iterations;
+      vp.min_edge_fraction = d.backfill.voronoi.min_edge_fraction;
+      VoronoiReport rep;
+      auto cells = voronoi_tessellation(p, vp, &rep);
+      for (auto& c : cells) g.blocks.push_back({std::move(c), BlockKind::Cell, fill_mat});
+      g.fill_blocks = static_cast<Index>(cells.size());
+      g.voronoi_cells = rep.cells;
+      g.voronoi_shortest_edge = rep.shortest_edge;
+    }
+  }
+
+  if (d.platen.present) {
+    g.platen_top = py + d.platen.thickness;
+    BlockOutline b;
+    b.kind = BlockKind::Platen;
+    b.material = d.material_index(d.platen.material);
+    b.outline = {{px0, py}, {px1, py}, {px1, g.platen_top}, {px0, g.platen_top}};
+    g.platen = static_cast<Index>(g.blocks.size());
+    g.blocks.push_back(b);
+  }
+  return g;
+}
+
+CaseSpec build_case(const BridgeDescription& d, BuildReport* report) {
+  BridgeGeometry g = bridge_outlines(d);
+  CaseSpec c;
+  Model& m = c.model;
+  MeshParams mp;
+  mp.zone_size = d.zone_size;
+  mp.min_angle_deg = d.min_angle_deg;
+  const MeshReport mr = mesh_blocks(g.blocks, mp, m);
+  if (m.blocks.size() != g.blocks.size())
+    throw InputError(d.source_file + ": mesh_blocks returned " + std::to_string(m.blocks.size()) + " blocks for " +
+                     std::to_string(g.blocks.size()) + " outlines");
+
+  m.name = d.name;
+  m.width = d.width;
+  m.gravity_x = 0.0;
+  m.gravity_y = -d.gravity;
+  for (const auto& nm : d.materials) m.zone_materials.push_back(nm.material);
+  for (int k = 0; k < 5; ++k) {
+    if (!d.joints[k].present) continue;
+    m.interface_joint[k] = static_cast<Index>(m.joint_materials.size());
+    m.joint_materials.push_back(d.joints[k].joint);
+  }
+
+  // Fixities: gridpoints of abutments and fill on the base or on the model's outer vertical sides.
+  const double size = std::max(g.model_right - g.model_left, 1.0);
+  const double tol = 1e-7 * size;
+  GridpointGroup base{"base", {}}, sides{"sides", {}}, platen_top{"platen_top", {}};
+  for (std::size_t i = 0; i < m.gp.size(); ++i) {
+    const BlockKind k = m.blocks.kind[m.gp.block[i]];
+    const double x = m.gp.x0[i], y = m.gp.y0[i];
+    const bool support = k == BlockKind::Abutment || k == BlockKind::Fill || k == BlockKind::Cell;
+    if (support && std::abs(y - g.base_y) < tol) {
+      m.gp.fix[i] = kFixXY;
+      base.gp.push_back(static_cast<Index>(i));
+    } else if (support && (std::abs(x - g.model_left) < tol || std::abs(x - g.model_right) < tol)) {
+      m.gp.fix[i] = kFixXY;
+      sides.gp.push_back(static_cast<Index>(i));
+    }
+    if (k == BlockKind::Platen && std::abs(y - g.platen_top) < tol) platen_top.gp.push_back(static_cast<Index>(i));
+  }
+  c.groups.push_back(base);
+  c.groups.push_back(sides);
+  if (d.platen.present) {
+    if (platen_top.gp.empty()) throw InputError(d.source_file + ": key 'platen': no gridpoint on the platen top");
+    c.groups.push_back(platen_top);
+  }
+
+  c.stages = d.stages;
+  c.params = d.params;
+  c.history_interval = d.history_interval;
+  c.field_interval = d.field_interval;
+  c.histories.push_back({"step", HistoryKind::Step, "", -1});
+  c.histories.push_back({"time", HistoryKind::Time, "", -1});
+  c.histories.push_back({"unbalanced_ratio", HistoryKind::UnbalancedRatio, "", -1});
+  if (d.platen_histories) {
+    c.histories.push_back({"platen_reaction", HistoryKind::GroupReactionY, "platen_top", -1});
+    c.histories.push_back({"platen_uy", HistoryKind::GroupDisplacementY, "platen_top", -1});
+  }
+  for (const auto& p : d.points) {
+    const double x = p.x_fraction * d.arch.span;
+    double y = 0;
+    bool want_ring = true;
+    switch (p.on) {
+      case PointSurface::Intrados: y = polyline_y(g.intrados, x); break;
+      case PointSurface::Extrados: y = polyline_y(g.extrados, x); break;
+      case PointSurface::FillSurface: y = fill_surface_y(d, g, x); want_ring = false; break;
+    }
+    Index best = -1;
+    double best_d = std::numeric_limits<double>::infinity();
+    for (std::size_t i = 0; i < m.gp.size(); ++i) {
+      const BlockKind k = m.blocks.kind[m.gp.block[i]];
+      const bool ok = want_ring ? k == BlockKind::Voussoir : (k == BlockKind::Fill || k == BlockKind::Cell);
+      if (!ok) continue;
+      const double dist = std::hypot(m.gp.x0[i] - x, m.gp.y0[i] - y);
+      if (dist < best_d) {  // strict: the lowest index wins ties (deterministic)
+        best_d = dist;
+        best = static_cast<Index>(i);
+      }
+    }
+    if (best < 0) throw InputError(d.source_file + ": key 'histories.point': no gridpoint for point " + p.name);
+    c.histories.push_back({"uy_" + p.name, HistoryKind::GridpointUy, "", best});
+  }
+
+  // Rounding: the documented rule unless given.
+  std::vector<double> edges;
+  for (const auto& b : g.blocks)
+    for (std::size_t i = 0; i < b.outline.size(); ++i) {
+      const auto& p = b.outline[i];
+      const auto& q = b.outline[(i + 1) % b.outline.size()];
+      edges.push_back(std::hypot(q[0] - p[0], q[1] - p[1]));
+    }
+  std::nth_element(edges.begin(), edges.begin() + edges.size() / 2, edges.end());
+  const double typical = edges[edges.size() / 2];
+  double shortest = std::numeric_limits<double>::infinity();
+  for (std::size_t b = 0; b < m.blocks.size(); ++b) {
+    const Index r0 = m.blocks.ring_offset[b], r1 = m.blocks.ring_offset[b + 1];
+    for (Index r = r0; r < r1; ++r) {
+      const Index p = m.blocks.ring_gp[r], q = m.blocks.ring_gp[r + 1 < r1 ? r + 1 : r0];
+      shortest = std::min(shortest, std::hypot(m.gp.x0[q] - m.gp.x0[p], m.gp.y0[q] - m.gp.y0[p]));
+    }
+  }
+  double smallest_zone = std::numeric_limits<double>::infinity();
+  for (std::size_t z = 0; z < m.zones.size(); ++z) {
+    const auto& t = m.zones.gp[z];
+    const double area = 0.5 * ((m.gp.x0[t[1]] - m.gp.x0[t[0]]) * (m.gp.y0[t[2]] - m.gp.y0[t[0]]) -
+                               (m.gp.x0[t[2]] - m.gp.x0[t[0]]) * (m.gp.y0[t[1]] - m.gp.y0[t[0]]));
+    smallest_zone = std::min(smallest_zone, area);
+  }
+  const bool rule = d.rounding <= 0;
+  m.rounding = rule ? default_rounding(typical, shortest) : d.rounding;
+  if (!rule && m.rounding >= 0.5 * shortest)
+    throw InputError(d.source_file + ": key 'numerics.rounding': " + std::to_string(m.rounding) +
+                     " m is not below half the shortest block edge (" + std::to_string(shortest) + " m)");
+
+  if (report) {
+    report->blocks = m.blocks.size();
+    report->gridpoints = m.gp.size();
+    report->zones = m.zones.size();
+    report->voronoi_cells = g.voronoi_cells;
+    report->shortest_edge = shortest;
+    report->smallest_zone_area = smallest_zone;
+    report->typical_edge = typical;
+    report->rounding = m.rounding;
+    report->rounding_from_rule = rule;
+    report->min_angle_deg = mr.min_angle_deg;
+    report->max_edge = mr.max_edge;
+  }
+  return c;
+}
+
+}  // namespace archdem::build

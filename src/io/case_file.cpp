@@ -1,0 +1,768 @@
+// The case file: HDF5 C API, serial file access (every rank reads the whole case).
+// Layout and meaning of every dataset: docs/case-format.md.
+#include "archdem/case_file.hpp"
+
+#include <hdf5.h>
+#include <unistd.h>
+
+#include <cmath>
+#include <cstdio>
+#include <cstring>
+#include <type_traits>
+#include <map>
+#include <set>
+#include <string>
+#include <vector>
+
+#include "archdem/types.hpp"
+
+namespace archdem {
+namespace {
+
+// RAII for HDF5 identifiers.
+struct H5Id {
+  hid_t id = -1;
+  herr_t (*close)(hid_t) = nullptr;
+  H5Id() = default;
+  H5Id(hid_t i, herr_t (*c)(hid_t)) : id(i), close(c) {}
+  H5Id(const H5Id&) = delete;
+  H5Id& operator=(const H5Id&) = delete;
+  H5Id(H5Id&& o) noexcept : id(o.id), close(o.close) { o.id = -1; }
+  H5Id& operator=(H5Id&& o) noexcept {
+    if (this != &o) {
+      if (id >= 0 && close) close(id);
+      id = o.id;
+      close = o.close;
+      o.id = -1;
+    }
+    return *this;
+  }
+  ~H5Id() {
+    if (id >= 0 && close) close(id);
+  }
+  operator hid_t() const { return id; }
+};
+
+// HDF5 prints its own error stack by default; we report our own messages instead.
+struct QuietHdf5 {
+  H5E_auto2_t func = nullptr;
+  void* data = nullptr;
+  QuietHdf5() {
+    H5Eget_auto2(H5E_DEFAULT, &func, &data);
+    H5Eset_auto2(H5E_DEFAULT, nullptr, nullptr);
+  }
+  ~QuietHdf5() { H5Eset_auto2(H5E_DEFAULT, func, data); }
+};
+
+template <class T> hid_t h5type();
+template <> hid_t h5type<double>() { return H5T_NATIVE_DOUBLE; }
+template <> hid_t h5type<std::int32_t>() { return H5T_NATIVE_INT32; }
+template <> hid_t h5type<std::int64_t>() { return H5T_NATIVE_INT64; }
+template <> hid_t h5type<std::uint8_t>() { return H5T_NATIVE_UINT8; }
+
+// ------------------------------------------------------------------ writing
+class Writer {
+ public:
+  explicit Writer(const std::string& path) : path_(path) {
+    file_ = H5Id(H5Fcreate(path.c_str(), H5F_ACC_TRUNC, H5P_DEFAULT, H5P_DEFAULT), H5Fclose);
+    if (file_ < 0) throw InputError(path + ": cannot create the case file");
+  }
+  hid_t file() const { return file_; }
+
+  H5Id group(hid_t parent, const std::string& name) {
+    H5Id g(H5Gcreate2(parent, name.c_str(), H5P_DEFAULT, H5P_DEFAULT, H5P_DEFAULT), H5Gclose);
+    if (g < 0) fail(name, "cannot create group");
+    return g;
+  }
+
+  template <class T>
+  void dataset(hid_t parent, const std::string& name, const std::vector<T>& v, hsize_t cols = 1) {
+    const hsize_t dims[2] = {cols ? v.size() / cols : 0, cols};
+    H5Id space(H5Screate_simple(cols == 1 ? 1 : 2, dims, nullptr), H5Sclose);
+    H5Id ds(H5Dcreate2(parent, name.c_str(), h5type<T>(), space, H5P_DEFAULT, H5P_DEFAULT, H5P_DEFAULT), H5Dclose);
+    if (ds < 0) fail(name, "cannot create dataset");
+    if (!v.empty() && H5Dwrite(ds, h5type<T>(), H5S_ALL, H5S_ALL, H5P_DEFAULT, v.data()) < 0) fail(name, "cannot write");
+  }
+
+  template <class T>
+  void attr(hid_t obj, const std::string& name, T value) {
+    H5Id space(H5Screate(H5S_SCALAR), H5Sclose);
+    H5Id a(H5Acreate2(obj, name.c_str(), h5type<T>(), space, H5P_DEFAULT, H5P_DEFAULT), H5Aclose);
+    if (a < 0 || H5Awrite(a, h5type<T>(), &value) < 0) fail(name, "cannot write attribute");
+  }
+  void attr(hid_t obj, const std::string& name, const std::string& value) {
+    H5Id type(H5Tcopy(H5T_C_S1), H5Tclose);
+    H5Tset_size(type, std::max<std::size_t>(value.size(), 1));
+    H5Tset_strpad(type, H5T_STR_NULLPAD);
+    H5Id space(H5Screate(H5S_SCALAR), H5Sclose);
+    H5Id a(H5Acreate2(obj, name.c_str(), type, space, H5P_DEFAULT, H5P_DEFAULT), H5Aclose);
+    std::string buf = value.empty() ? std::string(1, '\0') : value;
+    if (a < 0 || H5Awrite(a, type, buf.data()) < 0) fail(name, "cannot write attribute");
+  }
+
+  [[noreturn]] void fail(const std::string& name, const std::string& what) const {
+    throw InputError(path_ + ": " + name + ": " + what);
+  }
+
+ private:
+  std::string path_;
+  H5Id file_;
+};
+
+std::string numbered(std::size_t i) {
+  char buf[32];
+  std::snprintf(buf, sizeof buf, "%04zu", i);
+  return buf;
+}
+
+void write_contents(const CaseSpec& c, Writer& w) {
+  const Model& m = c.model;
+  const hid_t f = w.file();
+  w.attr<std::int32_t>(f, "format_version", kCaseFormatVersion);
+  w.attr(f, "name", m.name);
+  w.attr(f, "width", m.width);
+  w.attr(f, "rounding", m.rounding);
+  w.attr(f, "gravity_x", m.gravity_x);
+  w.attr(f, "gravity_y", m.gravity_y);
+  w.attr<std::int64_t>(f, "history_interval", c.history_interval);
+  w.attr<std::int64_t>(f, "field_interval", c.field_interval);
+  {
+    auto g = w.group(f, "gridpoints");
+    w.dataset(g, "gid", m.gp.gid);
+    w.dataset(g, "x0", m.gp.x0);
+    w.dataset(g, "y0", m.gp.y0);
+    w.dataset(g, "fix", m.gp.fix);
+    w.dataset(g, "vx_fix", m.gp.vx_fix);
+    w.dataset(g, "vy_fix", m.gp.vy_fix);
+    w.dataset(g, "fx_load", m.gp.fx_load);
+    w.dataset(g, "fy_load", m.gp.fy_load);
+    w.dataset(g, "block", m.gp.block);
+  }
+  {
+    auto g = w.group(f, "zones");
+    std::vector<Index> gp;
+    gp.reserve(3 * m.zones.size());
+    for (const auto& t : m.zones.gp) gp.insert(gp.end(), t.begin(), t.end());
+    w.dataset(g, "gid", m.zones.gid);
+    w.dataset(g, "gp", gp, 3);
+    w.dataset(g, "material", m.zones.material);
+    w.dataset(g, "block", m.zones.block);
+    w.dataset(g, "area0", m.zones.area0);
+    w.dataset(g, "sxx", m.zones.sxx);
+    w.dataset(g, "syy", m.zones.syy);
+    w.dataset(g, "sxy", m.zones.sxy);
+    w.dataset(g, "szz", m.zones.szz);
+  }
+  {
+    auto g = w.group(f, "blocks");
+    std::vector<std::uint8_t> kind;
+    for (auto k : m.blocks.kind) kind.push_back(static_cast<std::uint8_t>(k));
+    w.dataset(g, "gid", m.blocks.gid);
+    w.dataset(g, "kind", kind);
+    w.dataset(g, "material", m.blocks.material);
+    w.dataset(g, "ring_offset", m.blocks.ring_offset);
+    w.dataset(g, "ring_gp", m.blocks.ring_gp);
+    w.dataset(g, "zone_offset", m.blocks.zone_offset);
+    w.dataset(g, "zone_list", m.blocks.zone_list);
+  }
+  {
+    auto g = w.group(f, "materials");
+    auto z = w.group(g, "zone");
+    std::vector<std::uint8_t> law;
+    std::vector<double> rho, e, nu, phi, coh, ten, psi;
+    for (const auto& zm : m.zone_materials) {
+      law.push_back(static_cast<std::uint8_t>(zm.law));
+      rho.push_back(zm.density);
+      e.push_back(zm.young);
+      nu.push_back(zm.poisson);
+      phi.push_back(zm.friction_deg);
+      coh.push_back(zm.cohesion);
+      ten.push_back(zm.tension);
+      psi.push_back(zm.dilation_deg);
+    }
+    w.dataset(z, "law", law);
+    w.dataset(z, "density", rho);
+    w.dataset(z, "young", e);
+    w.dataset(z, "poisson", nu);
+    w.dataset(z, "friction", phi);
+    w.dataset(z, "cohesion", coh);
+    w.dataset(z, "tension", ten);
+    w.dataset(z, "dilation", psi);
+    auto j = w.group(g, "joint");
+    std::vector<double> kn, ks, jf, jc, jt, jd, fr, cr, tr;
+    for (const auto& jm : m.joint_materials) {
+      kn.push_back(jm.kn);
+      ks.push_back(jm.ks);
+      jf.push_back(jm.friction_deg);
+      jc.push_back(jm.cohesion);
+      jt.push_back(jm.tension);
+      jd.push_back(jm.dilation_deg);
+      fr.push_back(jm.friction_res_deg);
+      cr.push_back(jm.cohesion_res);
+      tr.push_back(jm.tension_res);
+    }
+    w.dataset(j, "kn", kn);
+    w.dataset(j, "ks", ks);
+    w.dataset(j, "friction", jf);
+    w.dataset(j, "cohesion", jc);
+    w.dataset(j, "tension", jt);
+    w.dataset(j, "dilation", jd);
+    w.dataset(j, "friction_residual", fr);
+    w.dataset(j, "cohesion_residual", cr);
+    w.dataset(j, "tension_residual", tr);
+  }
+  {
+    auto g = w.group(f, "interfaces");
+    w.dataset(g, "interface_joint", std::vector<Index>(m.interface_joint.begin(), m.interface_joint.end()));
+  }
+  {
+    auto g = w.group(f, "groups");
+    for (const auto& gr : c.groups) w.dataset(g, gr.name, gr.gp);
+  }
+  {
+    auto g = w.group(f, "stages");
+    w.attr<std::int64_t>(g, "count", static_cast<std::int64_t>(c.stages.size()));
+    for (std::size_t i = 0; i < c.stages.size(); ++i) {
+      const StageSpec& s = c.stages[i];
+      auto sg = w.group(g, numbered(i));
+      w.attr(sg, "name", s.name);
+      w.attr<std::uint8_t>(sg, "kind", static_cast<std::uint8_t>(s.kind));
+      w.attr(sg, "ratio_tolerance", s.ratio_tolerance);
+      w.attr<std::int64_t>(sg, "max_steps", s.max_steps);
+      w.attr(sg, "load_group", s.load_group);
+      w.attr(sg, "velocity_x", s.velocity_x);
+      w.attr(sg, "velocity_y", s.velocity_y);
+      w.attr(sg, "max_displacement", s.max_displacement);
+      w.attr(sg, "load_drop", s.load_drop);
+      w.attr<std::uint8_t>(sg, "reset_displacements", s.reset_displacements ? 1 : 0);
+    }
+  }
+  {
+    auto g = w.group(f, "histories");
+    w.attr<std::int64_t>(g, "count", static_cast<std::int64_t>(c.histories.size()));
+    for (std::size_t i = 0; i < c.histories.size(); ++i) {
+      const HistorySpec& h = c.histories[i];
+      auto hg = w.group(g, numbered(i));
+      w.attr(hg, "name", h.name);
+      w.attr<std::uint8_t>(hg, "kind", static_cast<std::uint8_t>(h.kind));
+      w.attr(hg, "group", h.group);
+      w.attr<std::int32_t>(hg, "gridpoint", h.gridpoint);
+    }
+  }
+  {
+    auto g = w.group(f, "params");
+    const SolverParams& p = c.params;
+    w.attr(g, "timestep_factor", p.timestep_factor);
+    w.attr<std::uint8_t>(g, "damping", static_cast<std::uint8_t>(p.damping));
+    w.attr(g, "local_damping", p.local_damping);
+    w.attr(g, "remap_fraction", p.remap_fraction);
+    w.attr(g, "density_scaling", p.density_scaling);
+    w.attr<std::int64_t>(g, "ratio_interval", p.ratio_interval);
+  }
+}
+
+// ------------------------------------------------------------------ reading
+class Reader {
+ public:
+  explicit Reader(const std::string& path) : path_(path) {
+    if (access(path.c_str(), R_OK) != 0) throw InputError(path + ": cannot open the case file");
+    if (H5Fis_hdf5(path.c_str()) <= 0) throw InputError(path + ": not an HDF5 file");
+    file_ = H5Id(H5Fopen(path.c_str(), H5F_ACC_RDONLY, H5P_DEFAULT), H5Fclose);
+    if (file_ < 0) throw InputError(path + ": cannot open the case file");
+  }
+  hid_t file() const { return file_; }
+
+  [[noreturn]] void fail(const std::string& name, const std::string& what) const {
+    throw InputError(path_ + ": " + name + ": " + what);
+  }
+  bool exists(const std::string& name) const {
+    // Check each path component so that a missing parent group is not an HDF5 error.
+    std::string sofar;
+    std::size_t pos = 1;
+    while (true) {
+      std::size_t next = name.find('/', pos);
+      sofar = name.substr(0, next);
+      if (H5Lexists(file_, sofar.c_str(), H5P_DEFAULT) <= 0) return false;
+      if (next == std::string::npos) return true;
+      pos = next + 1;
+    }
+  }
+  H5Id open_group(const std::string& name) const {
+    if (!exists(name)) fail(name, "missing group");
+    H5Id g(H5Gopen2(file_, name.c_str(), H5P_DEFAULT), H5Gclose);
+    if (g < 0) fail(name, "not a group");
+    return g;
+  }
+
+  // A dataset of rank 1 (cols == 1) or [n, cols]; `expected_rows` < 0: any.
+  template <class T>
+  std::vector<T> dataset(const std::string& name, long expected_rows = -1, hsize_t cols = 1, bool optional = false) const {
+    if (!exists(name)) {
+      if (optional) return std::vector<T>(expected_rows > 0 ? expected_rows * cols : 0, T{});
+      fail(name, "missing dataset");
+    }
+    H5Id ds(H5Dopen2(file_, name.c_str(), H5P_DEFAULT), H5Dclose);
+    if (ds < 0) fail(name, "not a dataset");
+    H5Id space(H5Dget_space(ds), H5Sclose);
+    const int rank = H5Sget_simple_extent_ndims(space);
+    hsize_t dims[2] = {0, 0};
+    if (rank != (cols == 1 ? 1 : 2)) fail(name, "wrong shape: rank " + std::to_string(rank) + ", expected " + (cols == 1 ? "1" : "2"));
+    H5Sget_simple_extent_dims(space, dims, nullptr);
+    if (cols != 1 && dims[1] != cols)
+      fail(name, "wrong shape: " + std::to_string(dims[1]) + " columns, expected " + std::to_string(cols));
+    if (expected_rows >= 0 && dims[0] != static_cast<hsize_t>(expected_rows))
+      fail(name, "wrong shape: " + std::to_string(dims[0]) + " rows, expected " + std::to_string(expected_rows));
+    H5Id ftype(H5Dget_type(ds), H5Tclose);
+    const H5T_class_t cls = H5Tget_class(ftype);
+    const bool want_float = std::is_floating_point_v<T>;
+    if ((want_float && cls != H5T_FLOAT) || (!want_float && cls != H5T_INTEGER))
+      fail(name, std::string("wrong type: expected ") + (want_float ? "floating point" : "integer"));
+    std::vector<T> v(dims[0] * cols);
+    if (!v.empty() && H5Dread(ds, h5type<T>(), H5S_ALL, H5S_ALL, H5P_DEFAULT, v.data()) < 0) fail(name, "cannot read");
+    return v;
+  }
+
+  bool has_attr(hid_t obj, const std::string& name) const { return H5Aexists(obj, name.c_str()) > 0; }
+
+  template <class T>
+  T attr(hid_t obj, const std::string& where, const std::string& name) const {
+    if (!has_attr(obj, name)) fail(where + "@" + name, "missing attribute");
+    H5Id a(H5Aopen(obj, name.c_str(), H5P_DEFAULT), H5Aclose);
+    H5Id t(H5Aget_type(a), H5Tclose);
+    const bool want_float = std::is_floating_point_v<T>;
+    const H5T_class_t cls = H5Tget_class(t);
+    if ((want_float && cls != H5T_FLOAT) || (!want_float && cls != H5T_INTEGER))
+      fail(where + "@" + name, std::string("wrong type: expected ") + (want_float ? "floating point" : "integer"));
+    T v{};
+    if (H5Aread(a, h5type<T>(), &v) < 0) fail(where + "@" + name, "cannot read");
+    return v;
+  }
+  std::string sattr(hid_t obj, const std::string& where, const std::string& name) const {
+    if (!has_attr(obj, name)) fail(where + "@" + name, "missing attribute");
+    H5Id a(H5Aopen(obj, name.c_str(), H5P_DEFAULT), H5Aclose);
+    H5Id t(H5Aget_type(a), H5Tclose);
+    if (H5Tget_class(t) != H5T_STRING || H5Tis_variable_str(t) > 0)
+      fail(where + "@" + name, "wrong type: expected a fixed-length string");
+    const std::size_t n = H5Tget_size(t);
+    std::string buf(n, '\0');
+    if (H5Aread(a, t, buf.data()) < 0) fail(where + "@" + name, "cannot read");
+    buf.resize(std::strlen(buf.c_str()));
+    return buf;
+  }
+
+ private:
+  std::string path_;
+  H5Id file_;
+};
+
+template <class E>
+E enum_from(const Reader& r, const std::string& name, std::uint8_t v, std::uint8_t max) {
+  if (v > max) r.fail(name, "invalid value " + std::to_string(v));
+  return static_cast<E>(v);
+}
+
+CaseSpec read_contents(const Reader& r) {
+  CaseSpec c;
+  Model& m = c.model;
+  const hid_t f = r.file();
+  const auto version = r.attr<std::int32_t>(f, "/", "format_version");
+  if (version != kCaseFormatVersion)
+    r.fail("/@format_version", "format version " + std::to_string(version) + ", this build reads version " +
+                                   std::to_string(kCaseFormatVersion));
+  m.name = r.sattr(f, "/", "name");
+  m.width = r.attr<double>(f, "/", "width");
+  m.rounding = r.attr<double>(f, "/", "rounding");
+  m.gravity_x = r.attr<double>(f, "/", "gravity_x");
+  m.gravity_y = r.attr<double>(f, "/", "gravity_y");
+  c.history_interval = r.attr<std::int64_t>(f, "/", "history_interval");
+  c.field_interval = r.attr<std::int64_t>(f, "/", "field_interval");
+
+  // Gridpoints: the row count of gid sets the size of the others.
+  auto gid = r.dataset<std::int64_t>("/gridpoints/gid");
+  const long ngp = static_cast<long>(gid.size());
+  m.gp.resize(gid.size());
+  m.gp.gid = gid;
+  m.gp.x0 = r.dataset<double>("/gridpoints/x0", ngp);
+  m.gp.y0 = r.dataset<double>("/gridpoints/y0", ngp);
+  m.gp.x = m.gp.x0;
+  m.gp.y = m.gp.y0;
+  m.gp.fix = r.dataset<std::uint8_t>("/gridpoints/fix", ngp);
+  m.gp.vx_fix = r.dataset<double>("/gridpoints/vx_fix", ngp);
+  m.gp.vy_fix = r.dataset<double>("/gridpoints/vy_fix", ngp);
+  m.gp.fx_load = r.dataset<double>("/gridpoints/fx_load", ngp);
+  m.gp.fy_load = r.dataset<double>("/gridpoints/fy_load", ngp);
+  m.gp.block = r.dataset<Index>("/gridpoints/block", ngp);
+
+  auto zgid = r.dataset<std::int64_t>("/zones/gid");
+  const long nz = static_cast<long>(zgid.size());
+  m.zones.resize(zgid.size());
+  m.zones.gid = zgid;
+  auto zgp = r.dataset<Index>("/zones/gp", nz, 3);
+  for (long z = 0; z < nz; ++z) m.zones.gp[z] = {zgp[3 * z], zgp[3 * z + 1], zgp[3 * z + 2]};
+  m.zones.material = r.dataset<Index>("/zones/material", nz);
+  m.zones.block = r.dataset<Index>("/zones/block", nz);
+  m.zones.sxx = r.dataset<double>("/zones/sxx", nz, 1, true);
+  m.zones.syy = r.dataset<double>("/zones/syy", nz, 1, true);
+  m.zones.sxy = r.dataset<double>("/zones/sxy", nz, 1, true);
+  m.zones.szz = r.dataset<double>("/zones/szz", nz, 1, true);
+  const bool have_area = r.exists("/zones/area0");
+  if (have_area) {
+    m.zones.area0 = r.dataset<double>("/zones/area0", nz);
+  } else {
+    // Optional: the reference area follows from the reference coordinates (validated later).
+    for (long i = 0; i < nz; ++i) {
+      const auto& t = m.zones.gp[i];
+      bool ok = true;
+      for (Index k : t) ok = ok && k >= 0 && k < ngp;
+      if (ok)
+        m.zones.area0[i] = 0.5 * ((m.gp.x0[t[1]] - m.gp.x0[t[0]]) * (m.gp.y0[t[2]] - m.gp.y0[t[0]]) -
+                                  (m.gp.x0[t[2]] - m.gp.x0[t[0]]) * (m.gp.y0[t[1]] - m.gp.y0[t[0]]));
+    }
+  }
+
+  auto bgid = r.dataset<std::int64_t>("/blocks/gid");
+  const long nb = static_cast<long>(bgid.size());
+  m.blocks.gid = bgid;
+  for (auto k : r.dataset<std::uint8_t>("/blocks/kind", nb))
+    m.blocks.kind.push_back(enum_from<BlockKind>(r, "/blocks/kind", k, static_cast<std::uint8_t>(BlockKind::Generic)));
+  m.blocks.material = r.dataset<Index>("/blocks/material", nb);
+  m.blocks.ring_offset = r.dataset<Index>("/blocks/ring_offset", nb + 1);
+  m.blocks.ring_gp = r.dataset<Index>("/blocks/ring_gp");
+  m.blocks.zone_offset = r.dataset<Index>("/blocks/zone_offset", nb + 1);
+  m.blocks.zone_list = r.dataset<Index>("/blocks/zone_list");
+
+  {
+    auto law = r.dataset<std::uint8_t>("/materials/zone/law");
+    const long n = static_cast<long>(law.size());
+    auto rho = r.dataset<double>("/materials/zone/density", n);
+    auto e = r.dataset<double>("/materials/zone/young", n);
+    auto nu = r.dataset<double>("/materials/zone/poisson", n);
+    auto phi = r.dataset<double>("/materials/zone/friction", n);
+    auto coh = r.dataset<double>("/materials/zone/cohesion", n);
+    auto ten = r.dataset<double>("/materials/zone/tension", n);
+    auto psi = r.dataset<double>("/materials/zone/dilation", n);
+    for (long i = 0; i < n; ++i) {
+      ZoneMaterial zm;
+      zm.law = enum_from<ZoneLaw>(r, "/materials/zone/law", law[i], 1);
+      zm.density = rho[i];
+      zm.young = e[i];
+      zm.poisson = nu[i];
+      zm.friction_deg = phi[i];
+      zm.cohesion = coh[i];
+      zm.tension = ten[i];
+      zm.dilation_deg = psi[i];
+      m.zone_materials.push_back(zm);
+    }
+  }
+  {
+    auto kn = r.dataset<double>("/materials/joint/kn");
+    const long n = static_cast<long>(kn.size());
+    auto ks = r.dataset<double>("/materials/joint/ks", n);
+    auto jf = r.dataset<double>("/materials/joint/friction", n);
+    auto jc = r.dataset<double>("/materials/joint/cohesion", n);
+    auto jt = r.dataset<double>("/materials/joint/tension", n);
+    auto jd = r.dataset<double>("/materials/joint/dilation", n);
+    auto fr = r.dataset<double>("/materials/joint/friction_residual", n);
+    auto cr = r.dataset<double>("/materials/joint/cohesion_residual", n);
+    auto tr = r.dataset<double>("/materials/joint/tension_residual", n);
+    for (long i = 0; i < n; ++i)
+      m.joint_materials.push_back({kn[i], ks[i], jf[i], jc[i], jt[i], jd[i], fr[i], cr[i], tr[i]});
+  }
+  {
+    auto ij = r.dataset<Index>("/interfaces/interface_joint", 5);
+    for (int k = 0; k < 5; ++k) m.interface_joint[k] = ij[k];
+  }
+  {
+    auto g = r.open_group("/groups");
+    H5G_info_t info;
+    H5Gget_info(g, &info);
+    for (hsize_t i = 0; i < info.nlinks; ++i) {
+      char name[256];
+      const ssize_t len = H5Lget_name_by_idx(g, ".", H5_INDEX_NAME, H5_ITER_INC, i, name, sizeof name, H5P_DEFAULT);
+      if (len < 0 || len >= static_cast<ssize_t>(sizeof name)) r.fail("/groups", "unreadable group name");
+      c.groups.push_back({name, r.dataset<Index>("/groups/" + std::string(name))});
+    }
+  }
+  {
+    auto g = r.open_group("/stages");
+    const auto n = r.attr<std::int64_t>(g, "/stages", "count");
+    if (n < 0 || n > 100000) r.fail("/stages@count", "invalid count " + std::to_string(n));
+    for (std::int64_t i = 0; i < n; ++i) {
+      const std::string p = "/stages/" + numbered(i);
+      auto sg = r.open_group(p);
+      StageSpec s;
+      s.name = r.sattr(sg, p, "name");
+      s.kind = enum_from<StageKind>(r, p + "@kind", r.attr<std::uint8_t>(sg, p, "kind"), 1);
+      s.ratio_tolerance = r.attr<double>(sg, p, "ratio_tolerance");
+      s.max_steps = r.attr<std::int64_t>(sg, p, "max_steps");
+      s.load_group = r.sattr(sg, p, "load_group");
+      s.velocity_x = r.attr<double>(sg, p, "velocity_x");
+      s.velocity_y = r.attr<double>(sg, p, "velocity_y");
+      s.max_displacement = r.attr<double>(sg, p, "max_displacement");
+      s.load_drop = r.attr<double>(sg, p, "load_drop");
+      s.reset_displacements = r.attr<std::uint8_t>(sg, p, "reset_displacements") != 0;
+      c.stages.push_back(s);
+    }
+  }
+  {
+    auto g = r.open_group("/histories");
+    const auto n = r.attr<std::int64_t>(g, "/histories", "count");
+    if (n < 0 || n > 100000) r.fail("/histories@count", "invalid count " + std::to_string(n));
+    for (std::int64_t i = 0; i < n; ++i) {
+      const std::string p = "/histories/" + numbered(i);
+      auto hg = r.open_group(p);
+      HistorySpec h;
+      h.name = r.sattr(hg, p, "name");
+      h.kind = enum_from<HistoryKind>(r, p + "@kind", r.attr<std::uint8_t>(hg, p, "kind"),
+                                      static_cast<std::uint8_t>(HistoryKind::Step));
+      h.group = r.sattr(hg, p, "group");
+      h.gridpoint = r.attr<std::int32_t>(hg, p, "gridpoint");
+      c.histories.push_back(h);
+    }
+  }
+  {
+    auto g = r.open_group("/params");
+    SolverParams& p = c.params;
+    p.timestep_factor = r.attr<double>(g, "/params", "timestep_factor");
+    p.damping = enum_from<DampingKind>(r, "/params@damping", r.attr<std::uint8_t>(g, "/params", "damping"), 2);
+    p.local_damping = r.attr<double>(g, "/params", "local_damping");
+    p.remap_fraction = r.attr<double>(g, "/params", "remap_fraction");
+    p.density_scaling = r.attr<double>(g, "/params", "density_scaling");
+    p.ratio_interval = r.attr<std::int64_t>(g, "/params", "ratio_interval");
+  }
+  return c;
+}
+
+// ------------------------------------------------------------------ validation
+[[noreturn]] void bad(const std::string& name, const std::string& what) { throw InputError(name + ": " + what); }
+
+void finite_all(const std::string& name, const std::vector<double>& v) {
+  for (std::size_t i = 0; i < v.size(); ++i)
+    if (!std::isfinite(v[i])) bad(name, "entry " + std::to_string(i) + " is not finite (NaN or Inf)");
+}
+void finite_one(const std::string& name, double v) {
+  if (!std::isfinite(v)) bad(name, "not finite (NaN or Inf)");
+}
+void in_range(const std::string& name, const std::vector<Index>& v, std::size_t n, const char* what) {
+  for (std::size_t i = 0; i < v.size(); ++i)
+    if (v[i] < 0 || static_cast<std::size_t>(v[i]) >= n)
+      bad(name, "entry " + std::to_string(i) + " = " + std::to_string(v[i]) + " is out of range (" + std::to_string(n) +
+                    " " + what + ")");
+}
+void ids_are_indices(const std::string& name, const std::vector<GlobalId>& v) {
+  for (std::size_t i = 0; i < v.size(); ++i)
+    if (v[i] != static_cast<GlobalId>(i)) bad(name, "entry " + std::to_string(i) + " is " + std::to_string(v[i]) + " (gid must equal the index in a case file)");
+}
+void csr(const std::string& name, const std::vector<Index>& off, std::size_t rows, std::size_t list_size) {
+  if (off.size() != rows + 1) bad(name, "wrong shape: " + std::to_string(off.size()) + " entries, expected " + std::to_string(rows + 1));
+  if (off.front() != 0) bad(name, "must start at 0");
+  for (std::size_t i = 0; i < rows; ++i)
+    if (off[i + 1] < off[i]) bad(name, "not non-decreasing at entry " + std::to_string(i + 1));
+  if (static_cast<std::size_t>(off.back()) != list_size)
+    bad(name, "last entry " + std::to_string(off.back()) + " differs from the list size " + std::to_string(list_size));
+}
+
+}  // namespace
+
+void validate_case(const CaseSpec& c) {
+  const Model& m = c.model;
+  const std::size_t ngp = m.gp.size(), nz = m.zones.size(), nb = m.blocks.size();
+  if (ngp == 0) bad("/gridpoints", "empty model: no gridpoints");
+  if (nz == 0) bad("/zones", "empty model: no zones");
+  if (nb == 0) bad("/blocks", "empty model: no blocks");
+  finite_one("/@width", m.width);
+  if (!(m.width > 0)) bad("/@width", "must be positive");
+  finite_one("/@rounding", m.rounding);
+  if (!(m.rounding > 0)) bad("/@rounding", "must be positive");
+  finite_one("/@gravity_x", m.gravity_x);
+  finite_one("/@gravity_y", m.gravity_y);
+  if (c.history_interval <= 0) bad("/@history_interval", "must be positive");
+  if (c.field_interval < 0) bad("/@field_interval", "must not be negative");
+
+  // Gridpoints.
+  const auto& g = m.gp;
+  for (auto* v : {&g.x0, &g.y0, &g.vx_fix, &g.vy_fix, &g.fx_load, &g.fy_load, &g.x, &g.y})
+    if (v->size() != ngp) bad("/gridpoints", "arrays of different lengths");
+  ids_are_indices("/gridpoints/gid", g.gid);
+  finite_all("/gridpoints/x0", g.x0);
+  finite_all("/gridpoints/y0", g.y0);
+  finite_all("/gridpoints/vx_fix", g.vx_fix);
+  finite_all("/gridpoints/vy_fix", g.vy_fix);
+  finite_all("/gridpoints/fx_load", g.fx_load);
+  finite_all("/gridpoints/fy_load", g.fy_load);
+  for (std::size_t i = 0; i < ngp; ++i)
+    if (g.fix[i] > kFixXY) bad("/gridpoints/fix", "entry " + std::to_string(i) + " has invalid bits " + std::to_string(g.fix[i]));
+  in_range("/gridpoints/block", g.block, nb, "blocks");
+
+  // Zones.
+  const auto& z = m.zones;
+  ids_are_indices("/zones/gid", z.gid);
+  for (std::size_t i = 0; i < nz; ++i)
+    for (int k = 0; k < 3; ++k)
+      if (z.gp[i][k] < 0 || static_cast<std::size_t>(z.gp[i][k]) >= ngp)
+        bad("/zones/gp", "zone " + std::to_string(i) + " refers to gridpoint " + std::to_string(z.gp[i][k]) +
+                             " (only " + std::to_string(ngp) + " gridpoints)");
+  in_range("/zones/material", z.material, m.zone_materials.size(), "zone materials");
+  in_range("/zones/block", z.block, nb, "blocks");
+  for (auto* v : {&z.sxx, &z.syy, &z.sxy, &z.szz, &z.area0})
+    if (v->size() != nz) bad("/zones", "arrays of different lengths");
+  finite_all("/zones/sxx", z.sxx);
+  finite_all("/zones/syy", z.syy);
+  finite_all("/zones/sxy", z.sxy);
+  finite_all("/zones/szz", z.szz);
+  finite_all("/zones/area0", z.area0);
+  for (std::size_t i = 0; i < nz; ++i) {
+    const auto& t = z.gp[i];
+    const double a = 0.5 * ((g.x0[t[1]] - g.x0[t[0]]) * (g.y0[t[2]] - g.y0[t[0]]) -
+                            (g.x0[t[2]] - g.x0[t[0]]) * (g.y0[t[1]] - g.y0[t[0]]));
+    if (!(a > 0)) bad("/zones/gp", "zone " + std::to_string(i) + " has zero or negative area " + std::to_string(a) + " m^2 (gridpoints must be counter-clockwise)");
+    for (int k = 0; k < 3; ++k)
+      if (g.block[t[k]] != z.block[i])
+        bad("/zones/gp", "zone " + std::to_string(i) + " uses gridpoint " + std::to_string(t[k]) + " of another block");
+    if (!(z.area0[i] > 0)) bad("/zones/area0", "zone " + std::to_string(i) + " has zero or negative reference area");
+  }
+
+  // Blocks.
+  const auto& b = m.blocks;
+  ids_are_indices("/blocks/gid", b.gid);
+  if (b.material.size() != nb) bad("/blocks/material", "wrong shape");
+  in_range("/blocks/material", b.material, m.zone_materials.size(), "zone materials");
+  csr("/blocks/ring_offset", b.ring_offset, nb, b.ring_gp.size());
+  csr("/blocks/zone_offset", b.zone_offset, nb, b.zone_list.size());
+  in_range("/blocks/ring_gp", b.ring_gp, ngp, "gridpoints");
+  in_range("/blocks/zone_list", b.zone_list, nz, "zones");
+  for (std::size_t k = 0; k < nb; ++k) {
+    const Index r0 = b.ring_offset[k], r1 = b.ring_offset[k + 1];
+    if (r1 - r0 < 3) bad("/blocks/ring_offset", "block " + std::to_string(k) + " has fewer than 3 boundary gridpoints");
+    double area2 = 0;
+    for (Index r = r0; r < r1; ++r) {
+      const Index p = b.ring_gp[r], q = b.ring_gp[r + 1 < r1 ? r + 1 : r0];
+      if (g.block[p] != static_cast<Index>(k))
+        bad("/blocks/ring_gp", "block " + std::to_string(k) + " lists gridpoint " + std::to_string(p) + " of block " + std::to_string(g.block[p]));
+      area2 += g.x0[p] * g.y0[q] - g.x0[q] * g.y0[p];
+    }
+    if (!(area2 > 0)) bad("/blocks/ring_gp", "block " + std::to_string(k) + " boundary ring is not counter-clockwise");
+    for (Index r = b.zone_offset[k]; r < b.zone_offset[k + 1]; ++r)
+      if (z.block[b.zone_list[r]] != static_cast<Index>(k))
+        bad("/blocks/zone_list", "block " + std::to_string(k) + " lists zone " + std::to_string(b.zone_list[r]) + " of another block");
+  }
+
+  // Materials.
+  if (m.zone_materials.empty()) bad("/materials/zone", "no zone materials");
+  for (std::size_t i = 0; i < m.zone_materials.size(); ++i) {
+    const auto& zm = m.zone_materials[i];
+    const std::string id = " of material " + std::to_string(i);
+    for (double v : {zm.density, zm.young, zm.poisson, zm.friction_deg, zm.cohesion, zm.tension, zm.dilation_deg})
+      if (!std::isfinite(v)) bad("/materials/zone", "a value" + id + " is not finite");
+    if (!(zm.density > 0)) bad("/materials/zone/density", "zero or negative density" + id);
+    if (!(zm.young > 0)) bad("/materials/zone/young", "zero or negative Young's modulus" + id);
+    if (!(zm.poisson > -1 && zm.poisson < 0.5)) bad("/materials/zone/poisson", "Poisson's ratio" + id + " outside (-1, 0.5)");
+    if (zm.friction_deg < 0 || zm.friction_deg >= 90) bad("/materials/zone/friction", "friction" + id + " outside [0, 90)");
+    if (zm.dilation_deg < 0 || zm.dilation_deg >= 90) bad("/materials/zone/dilation", "dilation" + id + " outside [0, 90)");
+    if (zm.cohesion < 0) bad("/materials/zone/cohesion", "negative cohesion" + id);
+    if (zm.tension < 0) bad("/materials/zone/tension", "negative tension" + id);
+  }
+  for (std::size_t i = 0; i < m.joint_materials.size(); ++i) {
+    const auto& j = m.joint_materials[i];
+    const std::string id = " of joint material " + std::to_string(i);
+    for (double v : {j.kn, j.ks, j.friction_deg, j.cohesion, j.tension, j.dilation_deg, j.friction_res_deg, j.cohesion_res, j.tension_res})
+      if (!std::isfinite(v)) bad("/materials/joint", "a value" + id + " is not finite");
+    if (!(j.kn > 0)) bad("/materials/joint/kn", "zero or negative normal stiffness" + id);
+    if (!(j.ks > 0)) bad("/materials/joint/ks", "zero or negative shear stiffness" + id);
+    if (j.friction_deg < 0 || j.friction_deg >= 90) bad("/materials/joint/friction", "friction" + id + " outside [0, 90)");
+    if (j.friction_res_deg < 0 || j.friction_res_deg >= 90)
+      bad("/materials/joint/friction_residual", "residual friction" + id + " outside [0, 90)");
+    if (j.dilation_deg < 0 || j.dilation_deg >= 90) bad("/materials/joint/dilation", "dilation" + id + " outside [0, 90)");
+    if (j.cohesion < 0 || j.cohesion_res < 0) bad("/materials/joint/cohesion", "negative cohesion" + id);
+    if (j.tension < 0 || j.tension_res < 0) bad("/materials/joint/tension", "negative tension" + id);
+  }
+  for (int k = 0; k < 5; ++k) {
+    const Index j = m.interface_joint[k];
+    if (j < -1 || j >= static_cast<Index>(m.joint_materials.size()))
+      bad("/interfaces/interface_joint", "entry " + std::to_string(k) + " = " + std::to_string(j) + " is out of range");
+  }
+  // Every interface kind that two present block kinds could form needs a joint material.
+  std::set<BlockKind> kinds(b.kind.begin(), b.kind.end());
+  for (BlockKind ka : kinds)
+    for (BlockKind kb : kinds) {
+      if (ka == kb && ka != BlockKind::Voussoir && ka != BlockKind::Cell) continue;  // e.g. two abutments never touch
+      const InterfaceKind ik = interface_kind(ka, kb);
+      if (ik == InterfaceKind::Generic) continue;
+      if (m.interface_joint[static_cast<int>(ik)] < 0)
+        bad("/interfaces/interface_joint", "no joint material for interface kind " + std::to_string(static_cast<int>(ik)) +
+                                               " although blocks of kinds " + std::to_string(static_cast<int>(ka)) + " and " +
+                                               std::to_string(static_cast<int>(kb)) + " are present");
+    }
+
+  // Groups, stages, histories.
+  std::set<std::string> names;
+  for (const auto& gr : c.groups) {
+    if (gr.name.empty() || gr.name.find('/') != std::string::npos) bad("/groups", "invalid group name \"" + gr.name + "\"");
+    if (!names.insert(gr.name).second) bad("/groups/" + gr.name, "duplicate group");
+    in_range("/groups/" + gr.name, gr.gp, ngp, "gridpoints");
+  }
+  for (std::size_t i = 0; i < c.stages.size(); ++i) {
+    const auto& s = c.stages[i];
+    const std::string p = "/stages/" + numbered(i);
+    if (s.max_steps <= 0) bad(p + "@max_steps", "must be positive");
+    for (double v : {s.ratio_tolerance, s.velocity_x, s.velocity_y, s.max_displacement, s.load_drop})
+      if (!std::isfinite(v)) bad(p, "a value is not finite");
+    if (s.kind == StageKind::Equilibrium && !(s.ratio_tolerance > 0)) bad(p + "@ratio_tolerance", "must be positive");
+    if (s.kind == StageKind::Loading && !c.group(s.load_group)) bad(p + "@load_group", "no group \"" + s.load_group + "\"");
+    if (s.max_displacement < 0) bad(p + "@max_displacement", "must not be negative");
+    if (s.load_drop < 0 || s.load_drop >= 1) bad(p + "@load_drop", "must be in [0, 1)");
+  }
+  std::set<std::string> hnames;
+  for (std::size_t i = 0; i < c.histories.size(); ++i) {
+    const auto& h = c.histories[i];
+    const std::string p = "/histories/" + numbered(i);
+    if (h.name.empty() || !hnames.insert(h.name).second) bad(p + "@name", "empty or duplicate history name \"" + h.name + "\"");
+    const bool group_kind = h.kind == HistoryKind::GroupReactionX || h.kind == HistoryKind::GroupReactionY ||
+                            h.kind == HistoryKind::GroupDisplacementX || h.kind == HistoryKind::GroupDisplacementY;
+    const bool gp_kind = h.kind == HistoryKind::GridpointUx || h.kind == HistoryKind::GridpointUy;
+    if (group_kind && !c.group(h.group)) bad(p + "@group", "no group \"" + h.group + "\"");
+    if (gp_kind && (h.gridpoint < 0 || static_cast<std::size_t>(h.gridpoint) >= ngp))
+      bad(p + "@gridpoint", "gridpoint " + std::to_string(h.gridpoint) + " out of range");
+  }
+  const auto& sp = c.params;
+  for (double v : {sp.timestep_factor, sp.local_damping, sp.remap_fraction, sp.density_scaling})
+    if (!std::isfinite(v)) bad("/params", "a value is not finite");
+  if (!(sp.timestep_factor > 0 && sp.timestep_factor <= 1)) bad("/params@timestep_factor", "must be in (0, 1]");
+  if (sp.local_damping < 0 || sp.local_damping >= 1) bad("/params@local_damping", "must be in [0, 1)");
+  if (!(sp.remap_fraction > 0 && sp.remap_fraction < 1)) bad("/params@remap_fraction", "must be in (0, 1)");
+  if (sp.density_scaling < 0) bad("/params@density_scaling", "must not be negative");
+  if (sp.ratio_interval <= 0) bad("/params@ratio_interval", "must be positive");
+}
+
+void write_case(const CaseSpec& c, const std::string& path) {
+  validate_case(c);
+  const std::string tmp = path + ".tmp." + std::to_string(getpid());
+  QuietHdf5 quiet;
+  try {
+    {
+      Writer w(tmp);
+      write_contents(c, w);
+    }  // file closed here, before the rename
+    if (std::rename(tmp.c_str(), path.c_str()) != 0) throw InputError(path + ": cannot rename the temporary file " + tmp);
+  } catch (...) {
+    std::remove(tmp.c_str());
+    throw;
+  }
+}
+
+CaseSpec read_case(const std::string& path) {
+  QuietHdf5 quiet;
+  CaseSpec c;
+  {
+    Reader r(path);
+    c = read_contents(r);
+  }
+  try {
+    validate_case(c);
+  } catch (const InputError& e) {
+    throw InputError(path + ": " + e.what());
+  }
+  return c;
+}
+
+}  // namespace archdem
