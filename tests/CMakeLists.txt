@@ -7,6 +7,8 @@ foreach(kind unit verification regression)
     add_executable(archdem_${kind}_tests ${${kind}_SOURCES})
     target_link_libraries(archdem_${kind}_tests PRIVATE archdem GTest::gtest_main)
     target_include_directories(archdem_${kind}_tests PRIVATE ${PROJECT_SOURCE_DIR}/src ${CMAKE_CURRENT_SOURCE_DIR})
+    # Case-file tests corrupt files with the HDF5 C API to check read_case's validation.
+    target_include_directories(archdem_${kind}_tests SYSTEM PRIVATE ${HDF5_INCLUDE_DIRS})
     target_compile_definitions(archdem_${kind}_tests PRIVATE
       ARCHDEM_SOURCE_DIR="${PROJECT_SOURCE_DIR}" ARCHDEM_BINARY_DIR="${PROJECT_BINARY_DIR}")
     gtest_discover_tests(archdem_${kind}_tests TEST_PREFIX "${kind}." PROPERTIES LABELS ${kind}
