@@ -119,7 +119,7 @@ def main():
     ax.set_xlabel("x [m]")
     ax.set_ylabel("y [m]")
     ax.set_title(f"{name}: {len(kind)} blocks, {len(x)} gridpoints, {len(zgp)} zones, rounding {rounding:.3g} m")
-    ax.legend(loc="upper left", fontsize=7, ncol=3, framealpha=0.9)
+    ax.legend(loc="upper center", bbox_to_anchor=(0.5, -0.15), fontsize=7, ncol=7, frameon=False)
     fig.tight_layout()
     out = args.output or f"{name}.png"
     fig.savefig(out)
