@@ -13,11 +13,13 @@ struct ContactLawState {
   double us = 0;   // accumulated shear displacement, m (for reports)
   std::uint8_t state = 0;   // ContactState bits
   std::uint8_t failed = 0;  // 1 once strengths are residual
+  double dilation = 0;      // accumulated dilatant normal displacement |dus_plastic| tan(psi), m
 };
 
 // One update. `overlap` = gap_ref - gap (m, positive = closing beyond the stress-free gap);
 // `dus` = shear displacement increment this step (m); `length` = contact length (m).
-// Normal force is total (fn = kn * overlap * length), shear incremental (dfs = -ks * dus * length).
+// Normal force is total (fn = kn * (overlap + dilation) * length), shear incremental
+// (dfs = -ks * dus * length). Details and the failure logic: docs/theory-contacts.md.
 void coulomb_slip(const JointMaterial& j, double length, double overlap, double dus, ContactLawState& s);
 
 }  // namespace archdem

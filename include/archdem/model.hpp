@@ -61,6 +61,9 @@ struct Blocks {
   // Zones of a block, in CSR form.
   std::vector<Index> zone_offset;        // size nblocks+1
   std::vector<Index> zone_list;
+  // Derived inverse of ring_gp, one entry per gridpoint: its position in ring_gp, or -1 for an
+  // interior gridpoint. Built by detect_contacts (used by update_contact_geometry without searching).
+  std::vector<Index> ring_pos;
 
   std::size_t size() const { return kind.size(); }
   Index ring_size(Index b) const { return ring_offset[b + 1] - ring_offset[b]; }
@@ -95,6 +98,7 @@ struct Contacts {
   std::vector<double> us;          // accumulated shear displacement, m
   std::vector<std::uint8_t> state; // ContactState bits
   std::vector<std::uint8_t> failed;  // 1 once strengths dropped to residual values
+  std::vector<double> dilation;    // dilatant normal displacement from slip (ContactLawState::dilation), m
 
   std::size_t size() const { return corner.size(); }
   void resize(std::size_t n);

@@ -23,7 +23,7 @@ void Zones::resize(std::size_t n) {
 void Contacts::resize(std::size_t n) {
   for (auto* v : {&corner, &block_a, &block_b, &e0, &e1, &joint}) v->resize(n, -1);
   type.resize(n, ContactType::CornerEdge);
-  for (auto* v : {&xi, &nx, &ny, &gap, &gap_ref, &length, &fn, &fs, &us}) v->resize(n, 0.0);
+  for (auto* v : {&xi, &nx, &ny, &gap, &gap_ref, &length, &fn, &fs, &us, &dilation}) v->resize(n, 0.0);
   state.resize(n, kContactIntact);
   failed.resize(n, 0);
 }

@@ -1,0 +1,59 @@
+// Coulomb-slip joint law of a point contact (paper 2.2, eqs 3-5; UDEC's "joint area contact
+// Coulomb slip" model). Equations and the failure logic: docs/theory-contacts.md.
+#include <cmath>
+
+#include "archdem/contact_law.hpp"
+#include "archdem/model.hpp"
+
+namespace archdem {
+
+void coulomb_slip(const JointMaterial& j, double length, double overlap, double dus, ContactLawState& s) {
+  s.us += dus;
+  // Normal: total form, so the normal force follows the geometry exactly (no drift). Dilation from
+  // earlier slip adds to the closure the joint has to accommodate.
+  double fn = j.kn * (overlap + s.dilation) * length;
+  const double ft = s.failed ? j.tension_res : j.tension;
+  if (!s.failed && fn < -ft * length) {
+    // Tension beyond the bond strength: the bond breaks, the gap opens.
+    s.fn = 0.0;
+    s.fs = 0.0;
+    s.failed = 1;
+    s.state = static_cast<std::uint8_t>((s.state | kContactTension | kContactOpen) & ~kContactSlipNow);
+    return;
+  }
+  // A broken (or never bonded, ft = 0) contact transmits no tension beyond its residual strength:
+  // with f_t,res = 0 any separation carries nothing.
+  if ((s.failed || ft == 0.0) && (ft == 0.0 ? fn <= 0.0 : fn < -ft * length)) {
+    s.fn = 0.0;
+    s.fs = 0.0;
+    s.state = static_cast<std::uint8_t>((s.state | kContactOpen) & ~kContactSlipNow);
+    return;
+  }
+  s.state = static_cast<std::uint8_t>(s.state & ~kContactOpen);
+
+  // Shear: incremental elastic predictor, Coulomb limit with the normal force of this step.
+  const double ks_l = j.ks * length;
+  double fs = s.fs - ks_l * dus;
+  const double c = s.failed ? j.cohesion_res : j.cohesion;
+  const double phi = deg2rad(s.failed ? j.friction_res_deg : j.friction_deg);
+  const double fs_max = c * length + fn * std::tan(phi);
+  if (std::abs(fs) > fs_max) {
+    const double excess = std::abs(fs) - fs_max;  // plastic part of the trial force
+    fs = std::copysign(fs_max, fs);
+    s.state = static_cast<std::uint8_t>(s.state | kContactSlipNow | kContactSlipPast);
+    s.failed = 1;  // strengths are residual from the next step on
+    if (j.dilation_deg != 0.0 && ks_l > 0.0) {
+      // UDEC dilation: du_n = |dus_plastic| tan(psi) with |dus_plastic| = excess / (ks L); the joint
+      // wants to open, so under confinement the normal force rises by kn L du_n.
+      const double dun = excess / ks_l * std::tan(deg2rad(j.dilation_deg));
+      s.dilation += dun;
+      fn += j.kn * dun * length;
+    }
+  } else {
+    s.state = static_cast<std::uint8_t>(s.state & ~kContactSlipNow);
+  }
+  s.fn = fn;
+  s.fs = fs;
+}
+
+}  // namespace archdem
