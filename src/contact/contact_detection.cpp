@@ -1,0 +1,341 @@
+// Contact detection (paper 2.2): cell-space binning of block boundary edges, point contacts of every
+// boundary gridpoint with every other block within the rounding length, contact lengths, history
+// carry-over by key (corner gid, block B gid). Method and parameters: docs/theory-contacts.md.
+#include <algorithm>
+#include <cmath>
+#include <limits>
+#include <numeric>
+#include <string>
+#include <tuple>
+#include <vector>
+
+#include "contact/contact_geometry.hpp"
+
+namespace archdem::contact {
+
+namespace {
+
+// Boundary edges of all blocks in a uniform grid of cells (CSR). Edge p is ring position p: from
+// ring_gp[p] to the next gridpoint of the same ring.
+struct EdgeGrid {
+  double x0 = 0, y0 = 0, h = 1;
+  Index nx = 1, ny = 1;
+  std::vector<Index> start;  // size nx*ny+1
+  std::vector<Index> edges;
+
+  Index cx(double x) const { return std::clamp<Index>(static_cast<Index>(std::floor((x - x0) / h)), 0, nx - 1); }
+  Index cy(double y) const { return std::clamp<Index>(static_cast<Index>(std::floor((y - y0) / h)), 0, ny - 1); }
+};
+
+struct Ring {
+  std::vector<Index> owner;  // block of each ring position
+  Index next(const Model& m, Index p) const {
+    const Index b = owner[p];
+    return p + 1 < m.blocks.ring_offset[b + 1] ? p + 1 : m.blocks.ring_offset[b];
+  }
+  Index prev(const Model& m, Index p) const {
+    const Index b = owner[p];
+    return p > m.blocks.ring_offset[b] ? p - 1 : m.blocks.ring_offset[b + 1] - 1;
+  }
+};
+
+EdgeGrid build_grid(const Model& m, const Ring& ring, double h) {
+  const auto& rg = m.blocks.ring_gp;
+  EdgeGrid g;
+  double xmin = std::numeric_limits<double>::infinity(), ymin = xmin, xmax = -xmin, ymax = -xmin;
+  for (Index gp : rg) {
+    xmin = std::min(xmin, m.gp.x[gp]);
+    xmax = std::max(xmax, m.gp.x[gp]);
+    ymin = std::min(ymin, m.gp.y[gp]);
+    ymax = std::max(ymax, m.gp.y[gp]);
+  }
+  if (rg.empty()) xmin = xmax = ymin = ymax = 0;
+  // Never more cells than about 4 per edge: a tiny cell size on a large model would only waste memory.
+  const double cap = 4.0 * static_cast<double>(rg.size()) + 16.0;
+  auto cells = [&](double hh) { return (std::floor((xmax - xmin) / hh) + 1) * (std::floor((ymax - ymin) / hh) + 1); };
+  while (cells(h) > cap) h *= 2;
+  g.h = h;
+  g.x0 = xmin;
+  g.y0 = ymin;
+  g.nx = static_cast<Index>(std::floor((xmax - xmin) / h)) + 1;
+  g.ny = static_cast<Index>(std::floor((ymax - ymin) / h)) + 1;
+  g.start.assign(static_cast<std::size_t>(g.nx) * g.ny + 1, 0);
+  auto for_cells = [&](Index p, auto&& f) {
+    const Index a = rg[p], b = rg[ring.next(m, p)];
+    const Index i0 = g.cx(std::min(m.gp.x[a], m.gp.x[b])), i1 = g.cx(std::max(m.gp.x[a], m.gp.x[b]));
+    const Index j0 = g.cy(std::min(m.gp.y[a], m.gp.y[b])), j1 = g.cy(std::max(m.gp.y[a], m.gp.y[b]));
+    for (Index j = j0; j <= j1; ++j)
+      for (Index i = i0; i <= i1; ++i) f(static_cast<std::size_t>(j) * g.nx + i);
+  };
+  const Index ne = static_cast<Index>(rg.size());
+  for (Index p = 0; p < ne; ++p) for_cells(p, [&](std::size_t c) { ++g.start[c + 1]; });
+  for (std::size_t c = 0; c + 1 < g.start.size(); ++c) g.start[c + 1] += g.start[c];
+  g.edges.resize(g.start.back());
+  std::vector<Index> fill(g.start.begin(), g.start.end() - 1);
+  for (Index p = 0; p < ne; ++p) for_cells(p, [&](std::size_t c) { g.edges[fill[c]++] = p; });
+  return g;
+}
+
+// Edges (ring positions) with a cell within `radius` of (px, py), as (block, ring position), sorted
+// and unique, excluding block `skip`.
+void query(const Model& m, const EdgeGrid& g, const Ring& ring, double px, double py, double radius,
+           Index skip, std::vector<std::pair<Index, Index>>& out) {
+  out.clear();
+  const Index i0 = g.cx(px - radius), i1 = g.cx(px + radius);
+  const Index j0 = g.cy(py - radius), j1 = g.cy(py + radius);
+  for (Index j = j0; j <= j1; ++j)
+    for (Index i = i0; i <= i1; ++i) {
+      const std::size_t c = static_cast<std::size_t>(j) * g.nx + i;
+      for (Index q = g.start[c]; q < g.start[c + 1]; ++q) {
+        const Index p = g.edges[q];
+        if (ring.owner[p] != skip) out.emplace_back(ring.owner[p], p);
+      }
+    }
+  std::sort(out.begin(), out.end());
+  out.erase(std::unique(out.begin(), out.end()), out.end());
+  (void)m;
+}
+
+// cos of the largest angle between an edge's outward normal and the reversed normal of the block it
+// faces for the edge to count in the contact length (60 deg: beyond that it is a side, not a joint).
+constexpr double kFacingCos = 0.5;
+
+struct NewContact {
+  GlobalId key_corner, key_block;
+  Index corner, a, b, ka;  // ka: ring position of the corner
+  Geometry g;
+};
+
+}  // namespace
+
+DetectionReport detect_contacts_with_cell(Model& m, bool initial, double cell_size) {
+  const Blocks& bl = m.blocks;
+  const Index nb = static_cast<Index>(bl.size());
+  const Index nr = static_cast<Index>(bl.ring_gp.size());
+  const double d = m.rounding;
+  if (!(d >= 0)) throw InputError("rounding length " + std::to_string(d) + " m must be >= 0");
+  if (static_cast<Index>(bl.ring_offset.size()) != nb + 1)
+    throw InputError("blocks: ring_offset has " + std::to_string(bl.ring_offset.size()) + " entries, expected " +
+                     std::to_string(nb + 1));
+  for (Index b = 0; b < nb; ++b)
+    if (bl.ring_size(b) < 3)
+      throw InputError("block " + std::to_string(bl.gid[b]) + " has a boundary ring of " +
+                       std::to_string(bl.ring_size(b)) + " gridpoints (needs >= 3)");
+
+  // Ring bookkeeping: owner block of each ring position, inverse map gridpoint -> ring position.
+  Ring ring;
+  ring.owner.resize(nr);
+  for (Index b = 0; b < nb; ++b)
+    for (Index p = bl.ring_offset[b]; p < bl.ring_offset[b + 1]; ++p) ring.owner[p] = b;
+  m.blocks.ring_pos.assign(m.gp.size(), -1);
+  for (Index p = 0; p < nr; ++p) m.blocks.ring_pos[bl.ring_gp[p]] = p;
+
+  double mean_edge = 0;
+  for (Index p = 0; p < nr; ++p) {
+    const Index a = bl.ring_gp[p], b = bl.ring_gp[ring.next(m, p)];
+    mean_edge += std::hypot(m.gp.x[b] - m.gp.x[a], m.gp.y[b] - m.gp.y[a]);
+  }
+  mean_edge = nr > 0 ? mean_edge / nr : 1.0;
+  // Absolute round-off allowance on distances (well below any physical gap).
+  const double tol = 1e-9 * (mean_edge > 0 ? mean_edge : 1.0);
+  // A feature counts up to 2d from the corner: corner-corner gaps (between arc centres) can be
+  // <= d while the corner point itself is slightly farther. Edges of such features lie within d' <= d
+  // more, hence the query radius 3d.
+  const double feature_radius = 2.0 * d + tol;
+  const double query_radius = 3.0 * d + 2.0 * tol;
+  const double h = cell_size > 0 ? cell_size : std::max(6.0 * d, mean_edge);
+  const EdgeGrid grid = build_grid(m, ring, h > 0 ? h : 1.0);
+
+  // 1. Candidate contacts: each corner against each other block near it.
+  std::vector<NewContact> found;
+  std::vector<std::pair<Index, Index>> cand;
+  for (Index p = 0; p < nr; ++p) {
+    const Index a = ring.owner[p];
+    const Index corner = bl.ring_gp[p];
+    const double px = m.gp.x[corner], py = m.gp.y[corner];
+    query(m, grid, ring, px, py, query_radius, a, cand);
+    for (std::size_t i = 0; i < cand.size();) {
+      const Index b = cand[i].first;
+      Closest best;
+      for (; i < cand.size() && cand[i].first == b; ++i)
+        consider_edge(m, b, cand[i].second - bl.ring_offset[b], px, py, d, feature_radius, best);
+      if (best.kind == Feature::None) continue;
+      const Geometry g = contact_geometry(m, a, p - bl.ring_offset[a], b, best, d);
+      if (g.gap > d + tol) continue;
+      found.push_back({m.gp.gid[corner], bl.gid[b], corner, a, b, p, g});
+    }
+  }
+  std::sort(found.begin(), found.end(), [](const NewContact& x, const NewContact& y) {
+    return std::tie(x.key_corner, x.key_block) < std::tie(y.key_corner, y.key_block);
+  });
+
+  // 2. Contact lengths. has_contact(gp, block): per-gridpoint list of the blocks it touches.
+  const std::size_t ngp = m.gp.size();
+  std::vector<Index> touch_start(ngp + 1, 0), touch_block(found.size());
+  for (const auto& f : found) ++touch_start[f.corner + 1];
+  for (std::size_t i = 0; i < ngp; ++i) touch_start[i + 1] += touch_start[i];
+  {
+    std::vector<Index> fill(touch_start.begin(), touch_start.end() - 1);
+    for (const auto& f : found) touch_block[fill[f.corner]++] = f.b;
+  }
+  auto has_contact = [&](Index gp, Index b) {
+    for (Index q = touch_start[gp]; q < touch_start[gp + 1]; ++q)
+      if (touch_block[q] == b) return true;
+    return false;
+  };
+  // Facing edges: an edge of A adjacent to the corner faces B when its other end also touches B
+  // ("full") or its midpoint is within d of B, and the midpoint lies over an edge of B that looks back
+  // at it (normals within 60 deg of opposite). The last test keeps out edges that only pass near B at a
+  // junction of three blocks, where a short edge comes within d of B's corner without being in the joint.
+  auto faces = [&](Index g0, Index g1, Index a, Index b, bool full) {
+    const double ex = m.gp.x[g1] - m.gp.x[g0], ey = m.gp.y[g1] - m.gp.y[g0];
+    const double len = std::hypot(ex, ey);
+    if (!(len > 0)) return false;
+    const double mx = m.gp.x[g0] + 0.5 * ex, my = m.gp.y[g0] + 0.5 * ey;
+    query(m, grid, ring, mx, my, query_radius, a, cand);
+    Closest best;
+    for (const auto& [cb, cp] : cand)
+      if (cb == b) consider_edge(m, b, cp - bl.ring_offset[b], mx, my, d, feature_radius, best);
+    if (best.kind == Feature::None) return false;
+    if (!full && best.dist > d + tol) return false;
+    // The midpoint must lie over an edge of B that looks back at A's edge: next to a rounded corner of
+    // B, over one of the two edges of that corner, not beyond the corner.
+    const double nax = ey / len, nay = -ex / len;
+    const Index nbr = bl.ring_size(b);
+    const Index k0 = best.kind == Feature::Segment ? best.k : best.k - 1;
+    for (Index k = k0; k <= best.k; ++k) {
+      const Index kk = ((k % nbr) + nbr) % nbr;
+      const Index h0 = bl.ring_gp[bl.ring_offset[b] + kk], h1 = bl.ring_gp[bl.ring_offset[b] + (kk + 1) % nbr];
+      const double fx = m.gp.x[h1] - m.gp.x[h0], fy = m.gp.y[h1] - m.gp.y[h0];
+      const double fl = std::hypot(fx, fy);
+      if (!(fl > 0)) continue;
+      const double sp = ((mx - m.gp.x[h0]) * fx + (my - m.gp.y[h0]) * fy) / fl;
+      const bool over = sp >= -tol && sp <= fl + tol;
+      const bool opposite = (fy * nax - fx * nay) / fl <= -kFacingCos;
+      if (over && opposite) return true;
+    }
+    return false;
+  };
+  struct Facing { bool prev = false, next = false; };
+  std::vector<Facing> facing(found.size());
+  std::vector<std::tuple<Index, Index, Index>> full_edges;  // (block A, block B, ring position of edge)
+  for (std::size_t i = 0; i < found.size(); ++i) {
+    const auto& f = found[i];
+    const Index pp = ring.prev(m, f.ka), pn = ring.next(m, f.ka);
+    const Index gprev = bl.ring_gp[pp], gnext = bl.ring_gp[pn];
+    const bool full_prev = has_contact(gprev, f.b), full_next = has_contact(gnext, f.b);
+    facing[i].prev = faces(gprev, f.corner, f.a, f.b, full_prev);
+    facing[i].next = faces(f.corner, gnext, f.a, f.b, full_next);
+    if (full_next && facing[i].next) full_edges.emplace_back(f.a, f.b, f.ka);  // each full edge once
+  }
+  std::sort(full_edges.begin(), full_edges.end());
+  // Coverage of edge p of A by the full facing edges of B towards A: where both sides have corners
+  // along the interface, each side carries half, so the lengths add up to the joint length once.
+  auto covered = [&](Index a, Index b, Index p) {
+    const Index g0 = bl.ring_gp[p], g1 = bl.ring_gp[ring.next(m, p)];
+    const double ax = m.gp.x[g0], ay = m.gp.y[g0];
+    const double ex = m.gp.x[g1] - ax, ey = m.gp.y[g1] - ay;
+    const double len = std::hypot(ex, ey);
+    if (!(len > 0)) return 0.0;
+    const double tx = ex / len, ty = ey / len;
+    auto lo = std::lower_bound(full_edges.begin(), full_edges.end(), std::make_tuple(b, a, Index{-1}));
+    double cov = 0;
+    for (auto it = lo; it != full_edges.end() && std::get<0>(*it) == b && std::get<1>(*it) == a; ++it) {
+      const Index q = std::get<2>(*it);
+      const Index h0 = bl.ring_gp[q], h1 = bl.ring_gp[ring.next(m, q)];
+      const double s0 = (m.gp.x[h0] - ax) * tx + (m.gp.y[h0] - ay) * ty;
+      const double s1 = (m.gp.x[h1] - ax) * tx + (m.gp.y[h1] - ay) * ty;
+      const double n0 = (m.gp.x[h0] - ax) * ty - (m.gp.y[h0] - ay) * tx;
+      const double n1 = (m.gp.x[h1] - ax) * ty - (m.gp.y[h1] - ay) * tx;
+      // Only the facing side of the interface: opposite direction, both ends within d of the line.
+      if (!(s1 < s0) || std::abs(n0) > d + tol || std::abs(n1) > d + tol) continue;
+      cov += std::max(0.0, std::min(s0, len) - std::max(s1, 0.0));
+    }
+    return std::min(cov, len);
+  };
+  auto edge_length = [&](Index p) {
+    const Index g0 = bl.ring_gp[p], g1 = bl.ring_gp[ring.next(m, p)];
+    return std::hypot(m.gp.x[g1] - m.gp.x[g0], m.gp.y[g1] - m.gp.y[g0]);
+  };
+  std::vector<double> length(found.size(), 0.0);
+  for (std::size_t i = 0; i < found.size(); ++i) {
+    const auto& f = found[i];
+    const Index pp = ring.prev(m, f.ka);
+    double l = 0;
+    if (facing[i].prev) l += 0.5 * (edge_length(pp) - 0.5 * covered(f.a, f.b, pp));
+    if (facing[i].next) l += 0.5 * (edge_length(f.ka) - 0.5 * covered(f.a, f.b, f.ka));
+    if (!facing[i].prev && !facing[i].next && f.g.gap <= tol) {
+      // A lone corner touching B (only the corner point, e.g. a corner pressed onto a face): give it
+      // the tributary of half its shorter adjacent edge so that it can carry load. Lone corners that
+      // do not touch (near a junction of three blocks, or approaching) get no length until a later
+      // detection finds them closed (docs/theory-contacts.md, "Lengths").
+      l = 0.5 * std::min(edge_length(pp), edge_length(f.ka));
+    }
+    length[i] = l;
+  }
+
+  // 3. History carry-over and the new contact list.
+  const Contacts old = std::move(m.contacts);
+  std::vector<std::size_t> old_order(old.size());
+  std::iota(old_order.begin(), old_order.end(), std::size_t{0});
+  auto old_key = [&](std::size_t i) { return std::make_pair(m.gp.gid[old.corner[i]], bl.gid[old.block_b[i]]); };
+  std::sort(old_order.begin(), old_order.end(), [&](std::size_t x, std::size_t y) { return old_key(x) < old_key(y); });
+
+  DetectionReport rep;
+  Contacts& c = m.contacts;
+  c = Contacts{};
+  c.resize(found.size());
+  std::size_t oi = 0;
+  for (std::size_t i = 0; i < found.size(); ++i) {
+    const auto& f = found[i];
+    const BlockKind ka = bl.kind[f.a], kb = bl.kind[f.b];
+    const Index joint = m.interface_joint[static_cast<int>(interface_kind(ka, kb))];
+    if (joint < 0 || joint >= static_cast<Index>(m.joint_materials.size()))
+      throw InputError("no joint material for the interface between block " + std::to_string(bl.gid[f.a]) +
+                       " (kind " + std::to_string(static_cast<int>(ka)) + ") and block " +
+                       std::to_string(bl.gid[f.b]) + " (kind " + std::to_string(static_cast<int>(kb)) +
+                       "), interface kind " + std::to_string(static_cast<int>(interface_kind(ka, kb))));
+    c.corner[i] = f.corner;
+    c.block_a[i] = f.a;
+    c.block_b[i] = f.b;
+    c.e0[i] = f.g.e0;
+    c.e1[i] = f.g.e1;
+    c.type[i] = f.g.type;
+    c.xi[i] = f.g.xi;
+    c.nx[i] = f.g.nx;
+    c.ny[i] = f.g.ny;
+    c.gap[i] = f.g.gap;
+    c.length[i] = length[i];
+    c.joint[i] = joint;
+    (f.g.type == ContactType::CornerCorner ? rep.corner_corner : rep.corner_edge)++;
+    const auto key = std::make_pair(f.key_corner, f.key_block);
+    while (oi < old_order.size() && old_key(old_order[oi]) < key) ++oi;
+    if (oi < old_order.size() && old_key(old_order[oi]) == key) {
+      const std::size_t o = old_order[oi++];
+      c.gap_ref[i] = old.gap_ref[o];
+      c.fn[i] = old.fn[o];
+      c.fs[i] = old.fs[o];
+      c.us[i] = old.us[o];
+      c.state[i] = old.state[o];
+      c.failed[i] = old.failed[o];
+      c.dilation[i] = o < old.dilation.size() ? old.dilation[o] : 0.0;
+      ++rep.kept;
+    } else {
+      // New: bonded and stress-free at the start; a later touching has no bond.
+      c.gap_ref[i] = initial ? f.g.gap : 0.0;
+      c.failed[i] = initial ? 0 : 1;
+      ++rep.created;
+    }
+  }
+  rep.contacts = static_cast<Index>(found.size());
+  rep.deleted = static_cast<Index>(old.size()) - rep.kept;
+  return rep;
+}
+
+}  // namespace archdem::contact
+
+namespace archdem {
+
+DetectionReport detect_contacts(Model& m, bool initial) { return contact::detect_contacts_with_cell(m, initial, 0.0); }
+
+}  // namespace archdem

@@ -1,0 +1,65 @@
+#pragma once
+// Internal to src/contact: rounded-boundary geometry of blocks (docs/theory-contacts.md, "Rounding").
+// A block boundary is its counter-clockwise ring of gridpoints. Vertex k of block b is ring_gp[
+// ring_offset[b] + k]; edge k runs from vertex k to vertex k+1 (mod ring size); its outward normal is
+// the edge direction turned -90 degrees.
+#include <cstdint>
+#include <limits>
+
+#include "archdem/contact_detection.hpp"
+#include "archdem/model.hpp"
+
+namespace archdem::contact {
+
+// Vertices whose turning angle (180 deg - interior angle) is below this are "flat" and not rounded:
+// below 1 deg the arc radius would exceed 115 d', the arc is indistinguishable from the two edges and
+// its far-away centre makes corner-corner geometry ill-conditioned.
+inline constexpr double kFlatTurn = 1.0 * kPi / 180.0;
+
+struct Vertex {
+  double x = 0, y = 0;                              // position
+  double n0x = 0, n0y = 0, n1x = 0, n1y = 0;        // outward normals of incoming / outgoing edge
+  double nx = 0, ny = 0;                            // vertex normal: normalised n0 + n1
+  double l0 = 0, l1 = 0;                            // lengths of incoming / outgoing edge
+  bool rounded = false;                             // convex, interior angle < 180 deg - kFlatTurn
+  double dt = 0;                                    // tangent distance d' = min(d, l0/2, l1/2)
+  double cx = 0, cy = 0, r = 0;                     // arc centre and radius (rounded only)
+};
+
+// Rounding of vertex k (local ring index) of block b with rounding length d, at current positions.
+Vertex vertex_rounding(const Model& m, Index b, Index k, double d);
+
+enum class Feature : std::uint8_t { None = 0, Segment = 1, Arc = 2, Vertex = 3 };
+
+// The closest feature of a block's rounded boundary to a point.
+struct Closest {
+  Feature kind = Feature::None;
+  Index k = -1;                                        // edge (Segment) or vertex (Arc, Vertex)
+  double dist = std::numeric_limits<double>::infinity(); // unsigned distance to the feature
+  double gap = 0;                                      // signed: > 0 outside the block
+  double nx = 0, ny = 0;                               // outward normal of the block there
+  double cx = 0, cy = 0, r = 0;                        // arc (Arc only)
+};
+
+// Offers edge k of block b (its flat part and its two end vertices: arc if rounded, else the point)
+// to `best`, considering only features whose Voronoi region contains (px, py) and whose distance is at
+// most max_dist. The choice is by (distance, kind, index), so it does not depend on the order in which
+// edges are offered.
+void consider_edge(const Model& m, Index b, Index k, double px, double py, double d, double max_dist,
+                   Closest& best);
+
+struct Geometry {
+  ContactType type = ContactType::CornerEdge;
+  Index e0 = -1, e1 = -1;  // gridpoints of block B
+  double xi = 0, nx = 0, ny = 0, gap = 0;
+};
+
+// Contact geometry of the corner (gridpoint `corner`, at local ring index ka of block a) against
+// block b, whose closest rounded-boundary feature is `c`.
+Geometry contact_geometry(const Model& m, Index a, Index ka, Index b, const Closest& c, double d);
+
+// detect_contacts with a given bin (cell) size, m; <= 0 picks the default. A cell size larger than
+// the model gives a single cell, i.e. the brute-force search (used by the tests).
+DetectionReport detect_contacts_with_cell(Model& m, bool initial, double cell_size);
+
+}  // namespace archdem::contact

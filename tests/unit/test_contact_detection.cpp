@@ -1,0 +1,525 @@
+// Contact detection and rounded-corner geometry on small hand-made models (paper 2.2): exact gaps and
+// normals, corner-corner normals along the arc centres, creation/deletion at the rounding length,
+// history carry-over, contact lengths adding up to the joint length, deterministic order and
+// independence of the bin size (against a brute-force search).
+#include <gtest/gtest.h>
+
+#include <array>
+#include <cmath>
+#include <map>
+#include <random>
+#include <tuple>
+#include <vector>
+
+#include "archdem/contact_detection.hpp"
+#include "archdem/model.hpp"
+#include "contact/contact_geometry.hpp"
+
+using namespace archdem;
+
+namespace {
+
+using Pt = std::array<double, 2>;
+
+// Geometric round-off on coordinates of order 1 m: a few ulps times a handful of operations.
+constexpr double kGeomTol = 1e-12;
+
+Model empty_model(double d) {
+  Model m;
+  m.rounding = d;
+  JointMaterial j;
+  j.kn = 1e9;
+  j.ks = 1e9;
+  m.joint_materials.push_back(j);
+  m.interface_joint[static_cast<int>(InterfaceKind::Generic)] = 0;
+  m.blocks.ring_offset.push_back(0);
+  m.blocks.zone_offset.push_back(0);
+  return m;
+}
+
+// Appends a block whose counter-clockwise boundary gridpoints are `ring` (no zones: detection uses
+// only the boundary).
+Index add_block(Model& m, const std::vector<Pt>& ring, BlockKind kind = BlockKind::Generic) {
+  const Index b = static_cast<Index>(m.blocks.size());
+  const std::size_t n0 = m.gp.size();
+  m.gp.resize(n0 + ring.size());
+  for (std::size_t i = 0; i < ring.size(); ++i) {
+    const std::size_t g = n0 + i;
+    m.gp.gid[g] = static_cast<GlobalId>(g);
+    m.gp.x[g] = m.gp.x0[g] = ring[i][0];
+    m.gp.y[g] = m.gp.y0[g] = ring[i][1];
+    m.gp.block[g] = b;
+    m.blocks.ring_gp.push_back(static_cast<Index>(g));
+  }
+  m.blocks.gid.push_back(b);
+  m.blocks.kind.push_back(kind);
+  m.blocks.material.push_back(0);
+  m.blocks.ring_offset.push_back(static_cast<Index>(m.blocks.ring_gp.size()));
+  m.blocks.zone_offset.push_back(0);
+  return b;
+}
+
+// Polygon corners (CCW) with extra boundary gridpoints on side i at parameters ts[i] (0 < t < 1).
+std::vector<Pt> subdivided(const std::vector<Pt>& corners, const std::vector<std::vector<double>>& ts) {
+  std::vector<Pt> out;
+  for (std::size_t i = 0; i < corners.size(); ++i) {
+    const Pt a = corners[i], b = corners[(i + 1) % corners.size()];
+    out.push_back(a);
+    if (i < ts.size())
+      for (double t : ts[i]) out.push_back({a[0] + t * (b[0] - a[0]), a[1] + t * (b[1] - a[1])});
+  }
+  return out;
+}
+
+std::vector<Pt> rect(double x0, double y0, double x1, double y1, const std::vector<std::vector<double>>& ts = {}) {
+  return subdivided({{x0, y0}, {x1, y0}, {x1, y1}, {x0, y1}}, ts);
+}
+
+void translate(Model& m, Index b, double dx, double dy) {
+  for (Index p = m.blocks.ring_offset[b]; p < m.blocks.ring_offset[b + 1]; ++p) {
+    m.gp.x[m.blocks.ring_gp[p]] += dx;
+    m.gp.y[m.blocks.ring_gp[p]] += dy;
+  }
+}
+
+Index find_contact(const Model& m, Index corner, Index b) {
+  for (std::size_t i = 0; i < m.contacts.size(); ++i)
+    if (m.contacts.corner[i] == corner && m.contacts.block_b[i] == b) return static_cast<Index>(i);
+  return -1;
+}
+
+// Sum of contact lengths between blocks a and b (both directions).
+double pair_length(const Model& m, Index a, Index b) {
+  double s = 0;
+  for (std::size_t i = 0; i < m.contacts.size(); ++i)
+    if ((m.contacts.block_a[i] == a && m.contacts.block_b[i] == b) ||
+        (m.contacts.block_a[i] == b && m.contacts.block_b[i] == a))
+      s += m.contacts.length[i];
+  return s;
+}
+
+}  // namespace
+
+TEST(ContactGeometry, RoundingRadiusAndCentreOfAConvexCorner) {
+  // Triangle with a 60 degree corner at the origin: r = d tan(30 deg), centre on the bisector at
+  // d / cos(30 deg) from the corner.
+  const double d = 0.01;
+  Model m = empty_model(d);
+  const double c = std::cos(kPi / 3), s = std::sin(kPi / 3);
+  const Index b = add_block(m, {{0, 0}, {1, 0}, {c, s}});
+  const contact::Vertex v = contact::vertex_rounding(m, b, 0, d);
+  ASSERT_TRUE(v.rounded);
+  EXPECT_NEAR(v.r, d * std::tan(kPi / 6), kGeomTol);
+  EXPECT_NEAR(v.cx, d / std::cos(kPi / 6) * std::cos(kPi / 6), kGeomTol);
+  EXPECT_NEAR(v.cy, d / std::cos(kPi / 6) * std::sin(kPi / 6), kGeomTol);
+  // Short edges limit d' to half the edge.
+  Model m2 = empty_model(0.3);
+  const Index b2 = add_block(m2, {{0, 0}, {0.4, 0}, {0.4, 1}, {0, 1}});
+  EXPECT_NEAR(contact::vertex_rounding(m2, b2, 0, 0.3).dt, 0.2, kGeomTol);
+  // A flat vertex (180 deg) is not rounded; its normal is the edge normal.
+  Model m3 = empty_model(d);
+  const Index b3 = add_block(m3, rect(0, 0, 1, 1, {{0.5}}));
+  const contact::Vertex f = contact::vertex_rounding(m3, b3, 1, d);
+  EXPECT_FALSE(f.rounded);
+  EXPECT_NEAR(f.nx, 0.0, kGeomTol);
+  EXPECT_NEAR(f.ny, -1.0, kGeomTol);
+}
+
+TEST(ContactDetection, CornerEdgeGapAndNormalAreExact) {
+  const double d = 0.01, g = 0.3 * d;
+  Model m = empty_model(d);
+  const Index B = add_block(m, rect(0, 0, 1, 1));
+  const Index A = add_block(m, rect(0.4, 1 + g, 0.6, 1.2 + g));
+  const DetectionReport r = detect_contacts(m, true);
+  EXPECT_EQ(r.contacts, 2);  // A's two bottom corners on B's top edge; B's corners are far from A
+  EXPECT_EQ(r.corner_edge, 2);
+  const Index corner = m.blocks.ring_gp[m.blocks.ring_offset[A]];  // (0.4, 1+g)
+  const Index i = find_contact(m, corner, B);
+  ASSERT_GE(i, 0);
+  EXPECT_EQ(m.contacts.type[i], ContactType::CornerEdge);
+  EXPECT_NEAR(m.contacts.gap[i], g, kGeomTol);
+  EXPECT_NEAR(m.contacts.gap_ref[i], g, kGeomTol);  // initial: stress-free
+  EXPECT_NEAR(m.contacts.nx[i], 0.0, kGeomTol);
+  EXPECT_NEAR(m.contacts.ny[i], 1.0, kGeomTol);
+  // B's top edge runs (1,1) -> (0,1) in the CCW ring: xi = 0.6 at x = 0.4.
+  EXPECT_EQ(m.contacts.e0[i], m.blocks.ring_gp[m.blocks.ring_offset[B] + 2]);
+  EXPECT_EQ(m.contacts.e1[i], m.blocks.ring_gp[m.blocks.ring_offset[B] + 3]);
+  EXPECT_NEAR(m.contacts.xi[i], 0.6, kGeomTol);
+  EXPECT_EQ(m.contacts.failed[i], 0);
+  // Overlap: gap negative, same normal and edge.
+  translate(m, A, 0.0, -2 * g);
+  update_contact_geometry(m);
+  EXPECT_NEAR(m.contacts.gap[i], -g, kGeomTol);
+  EXPECT_NEAR(m.contacts.ny[i], 1.0, kGeomTol);
+  EXPECT_NEAR(m.contacts.xi[i], 0.6, kGeomTol);
+  // Slide A along the edge by a lot per call: the walk along B's ring follows it.
+  translate(m, A, 0.3, 0.0);
+  update_contact_geometry(m);
+  EXPECT_NEAR(m.contacts.xi[i], 0.3, kGeomTol);
+}
+
+TEST(ContactDetection, CornerCornerNormalAlongArcCentres) {
+  // Square A diagonally off B's top-right corner: both corners rounded (90 deg, r = d).
+  const double d = 0.01, sx = 0.05 * d, sy = -0.1 * d;
+  Model m = empty_model(d);
+  const Index B = add_block(m, rect(0, 0, 1, 1));
+  const Index A = add_block(m, rect(1 + sx, 1 + sy, 2 + sx, 2 + sy));
+  detect_contacts(m, true);
+  const Index corner = m.blocks.ring_gp[m.blocks.ring_offset[A]];
+  const Index i = find_contact(m, corner, B);
+  ASSERT_GE(i, 0);
+  EXPECT_EQ(m.contacts.type[i], ContactType::CornerCorner);
+  const double cax = 1 + sx + d, cay = 1 + sy + d, cbx = 1 - d, cby = 1 - d;
+  const double dc = std::hypot(cax - cbx, cay - cby);
+  EXPECT_NEAR(m.contacts.gap[i], dc - 2 * d, kGeomTol);
+  EXPECT_NEAR(m.contacts.nx[i], (cax - cbx) / dc, kGeomTol);
+  EXPECT_NEAR(m.contacts.ny[i], (cay - cby) / dc, kGeomTol);
+  const Index q = m.blocks.ring_gp[m.blocks.ring_offset[B] + 2];  // B's corner (1,1)
+  EXPECT_EQ(m.contacts.e0[i], q);
+  EXPECT_EQ(m.contacts.e1[i], q);
+  // The symmetric contact of B's corner on A is corner-corner too, with the opposite normal.
+  const Index j = find_contact(m, q, A);
+  ASSERT_GE(j, 0);
+  EXPECT_EQ(m.contacts.type[j], ContactType::CornerCorner);
+  EXPECT_NEAR(m.contacts.nx[j], -m.contacts.nx[i], kGeomTol);
+  EXPECT_NEAR(m.contacts.gap[j], m.contacts.gap[i], kGeomTol);
+}
+
+TEST(ContactDetection, CornerOnRoundedCornerOfFlatPointIsCornerEdgeWithArcNormal) {
+  // A flat boundary gridpoint of A facing B's rounded corner: corner-edge with the arc normal.
+  const double d = 0.01;
+  Model m = empty_model(d);
+  const Index B = add_block(m, rect(0, 0, 1, 1));
+  const double g = 0.2 * d;
+  const Index A = add_block(m, rect(0.5, 1 + g, 1.5, 2, {{0.5}}));  // gridpoint at (1, 1+g)
+  detect_contacts(m, true);
+  const Index p = m.blocks.ring_gp[m.blocks.ring_offset[A] + 1];
+  const Index i = find_contact(m, p, B);
+  ASSERT_GE(i, 0);
+  EXPECT_EQ(m.contacts.type[i], ContactType::CornerEdge);
+  const double wx = 1 - (1 - d), wy = 1 + g - (1 - d), w = std::hypot(wx, wy);
+  EXPECT_NEAR(m.contacts.gap[i], w - d, kGeomTol);
+  EXPECT_NEAR(m.contacts.nx[i], wx / w, kGeomTol);
+  EXPECT_NEAR(m.contacts.ny[i], wy / w, kGeomTol);
+}
+
+TEST(ContactDetection, CreatedWithinRoundingLengthNotBeyond) {
+  const double d = 0.01;
+  for (double g : {0.99 * d, 1.01 * d}) {
+    Model m = empty_model(d);
+    add_block(m, rect(0, 0, 1, 1));
+    add_block(m, rect(0.4, 1 + g, 0.6, 1.2 + g));
+    const DetectionReport r = detect_contacts(m, true);
+    EXPECT_EQ(r.contacts, g < d ? 2 : 0) << "gap " << g;
+  }
+}
+
+TEST(ContactDetection, DeletedWhenSeparatedAndHistoryKeptAcrossRedetection) {
+  const double d = 0.01;
+  Model m = empty_model(d);
+  const Index B = add_block(m, rect(0, 0, 1, 1));
+  // A tilted: left bottom corner at gap 0.5d, right one at 1.5d (not in contact yet).
+  const Index A = add_block(m, {{0.4, 1 + 0.5 * d}, {0.6, 1 + 1.5 * d}, {0.6, 1.2}, {0.4, 1.2}});
+  DetectionReport r = detect_contacts(m, true);
+  ASSERT_EQ(r.contacts, 1);
+  EXPECT_EQ(r.created, 1);
+  const Index left = m.blocks.ring_gp[m.blocks.ring_offset[A]];
+  const Index right = m.blocks.ring_gp[m.blocks.ring_offset[A] + 1];
+  ASSERT_EQ(m.contacts.corner[0], left);
+  m.contacts.fn[0] = 123.0;
+  m.contacts.fs[0] = -45.0;
+  m.contacts.us[0] = 6e-6;
+  m.contacts.state[0] = kContactSlipPast;
+  m.contacts.dilation[0] = 1e-7;
+  // Move A down 0.8d: both corners within d; the left one is kept, the right one is new.
+  translate(m, A, 0, -0.8 * d);
+  r = detect_contacts(m, false);
+  EXPECT_EQ(r.contacts, 2);
+  EXPECT_EQ(r.kept, 1);
+  EXPECT_EQ(r.created, 1);
+  EXPECT_EQ(r.deleted, 0);
+  const Index il = find_contact(m, left, B), ir = find_contact(m, right, B);
+  ASSERT_GE(il, 0);
+  ASSERT_GE(ir, 0);
+  EXPECT_EQ(m.contacts.fn[il], 123.0);
+  EXPECT_EQ(m.contacts.fs[il], -45.0);
+  EXPECT_EQ(m.contacts.us[il], 6e-6);
+  EXPECT_EQ(m.contacts.state[il], kContactSlipPast);
+  EXPECT_EQ(m.contacts.dilation[il], 1e-7);
+  EXPECT_EQ(m.contacts.failed[il], 0);
+  EXPECT_NEAR(m.contacts.gap_ref[il], 0.5 * d, kGeomTol);  // stress-free gap of the initial geometry
+  EXPECT_NEAR(m.contacts.gap[il], -0.3 * d, kGeomTol);
+  // New touching after the start: no bond, stress-free at zero gap.
+  EXPECT_EQ(m.contacts.gap_ref[ir], 0.0);
+  EXPECT_EQ(m.contacts.failed[ir], 1);
+  EXPECT_EQ(m.contacts.fn[ir], 0.0);
+  // Lift A clear: everything deleted.
+  translate(m, A, 0, 3 * d);
+  r = detect_contacts(m, false);
+  EXPECT_EQ(r.contacts, 0);
+  EXPECT_EQ(r.deleted, 2);
+}
+
+TEST(ContactDetection, MissingJointMaterialNamesTheBlocks) {
+  Model m = empty_model(0.01);
+  add_block(m, rect(0, 0, 1, 1), BlockKind::Voussoir);
+  add_block(m, rect(1, 0, 2, 1), BlockKind::Voussoir);  // mortar joint: not defined
+  try {
+    detect_contacts(m, true);
+    FAIL() << "expected InputError";
+  } catch (const InputError& e) {
+    const std::string msg = e.what();
+    EXPECT_NE(msg.find("block 0"), std::string::npos) << msg;
+    EXPECT_NE(msg.find("block 1"), std::string::npos) << msg;
+  }
+}
+
+TEST(ContactDetection, LengthsAddUpToTheSharedEdgeMatchingAndNonMatching) {
+  const double d = 0.01;
+  // Matching: the same boundary gridpoints on both sides of x = 1.
+  {
+    Model m = empty_model(d);
+    const Index A = add_block(m, rect(0, 0, 1, 1, {{0.5}, {0.13, 0.4, 0.77}, {0.5}, {}}));
+    const Index B = add_block(m, rect(1, 0, 2, 1, {{}, {}, {}, {1 - 0.77, 1 - 0.4, 1 - 0.13}}));
+    const DetectionReport r = detect_contacts(m, true);
+    EXPECT_EQ(r.contacts, 10);  // 5 gridpoints on each side of the interface
+    EXPECT_NEAR(pair_length(m, A, B), 1.0, 1e-12);
+    // Matching mesh: stress-free and touching; the 90 deg corner-corner pairs have zero gap too.
+    for (std::size_t i = 0; i < m.contacts.size(); ++i) {
+      EXPECT_NEAR(m.contacts.gap[i], 0.0, kGeomTol);
+      EXPECT_NEAR(std::abs(m.contacts.nx[i]), 1.0, kGeomTol);
+    }
+  }
+  // Non-matching gridpoints along the interface.
+  {
+    Model m = empty_model(d);
+    const Index A = add_block(m, rect(0, 0, 1, 1, {{}, {0.13, 0.4, 0.77}, {}, {}}));
+    const Index B = add_block(m, rect(1, 0, 2, 1, {{}, {}, {}, {0.1, 0.35, 0.5, 0.61, 0.9}}));
+    detect_contacts(m, true);
+    EXPECT_NEAR(pair_length(m, A, B), 1.0, 1e-12);
+    for (std::size_t i = 0; i < m.contacts.size(); ++i) EXPECT_NEAR(m.contacts.gap[i], 0.0, kGeomTol);
+  }
+}
+
+TEST(ContactDetection, LengthOfABlockRestingOnABiggerOne) {
+  const double d = 0.01;
+  Model m = empty_model(d);
+  // B's top edge runs (3,1) -> (0,1); gridpoints at x = 2.5, 2, 1.75, 1.3, 1, 0.5 (A's ends included,
+  // as the case builder's conforming mesh gives); A's bottom gridpoints at x = 1.2, 1.5, 1.6.
+  const Index B = add_block(m, rect(0, 0, 3, 1, {{}, {}, {0.5 / 3, 1.0 / 3, 1.25 / 3, 1.7 / 3, 2.0 / 3, 2.5 / 3}, {}}));
+  const Index A = add_block(m, rect(1, 1, 2, 1.5, {{0.2, 0.5, 0.6}, {}, {}, {}}));
+  detect_contacts(m, true);
+  EXPECT_NEAR(pair_length(m, A, B), 1.0, 1e-12);
+  // Without B's gridpoints under A (only B's polygon corners, far away): A's side carries it alone.
+  Model m2 = empty_model(d);
+  const Index B2 = add_block(m2, rect(0, 0, 3, 1));
+  const Index A2 = add_block(m2, rect(1, 1, 2, 1.5, {{0.2, 0.5, 0.6}, {}, {}, {}}));
+  const DetectionReport r = detect_contacts(m2, true);
+  EXPECT_EQ(r.contacts, 5);
+  EXPECT_NEAR(pair_length(m2, A2, B2), 1.0, 1e-12);
+}
+
+namespace {
+
+// A staggered, slanted "masonry" assembly: rows of height 1 split by slanted joints at random
+// positions, joints of neighbouring rows apart (T-junctions, no four-block points), every joint and
+// bed subdivided so both sides have the same boundary gridpoints (a conforming mesh, as the case
+// builder makes). Returns the joint length per block pair (from the construction).
+Model staggered_assembly(unsigned seed, double d, std::map<std::pair<Index, Index>, double>* joints) {
+  std::mt19937 rng(seed);
+  std::uniform_real_distribution<double> u(0.0, 1.0);
+  const int rows = 3;
+  const double width = 4.0;
+  // Joint k of row r: bottom x and top x (slanted).
+  std::vector<std::vector<std::pair<double, double>>> cuts(rows);
+  for (int r = 0; r < rows; ++r) {
+    cuts[r].push_back({0.0, 0.0});
+    double x = 0.4 + 0.5 * u(rng) + (r % 2) * 0.3;
+    while (x < width - 0.5) {
+      const double slant = 0.3 * (u(rng) - 0.5);
+      cuts[r].push_back({x - slant, x + slant});
+      x += 0.8 + 0.4 * u(rng);
+    }
+    cuts[r].push_back({width, width});
+  }
+  Model m = empty_model(d);
+  std::vector<std::vector<Index>> block_of(rows);
+  // Bed points at height y: all joint ends of the row below (top) and above (bottom).
+  auto bed_points = [&](int r_below, int r_above) {
+    std::vector<double> xs;
+    if (r_below >= 0)
+      for (auto& c : cuts[r_below]) xs.push_back(c.second);
+    if (r_above < rows)
+      for (auto& c : cuts[r_above]) xs.push_back(c.first);
+    for (double t = 0.37; t < width; t += 0.61) xs.push_back(t);  // extra shared bed gridpoints
+    std::sort(xs.begin(), xs.end());
+    std::vector<double> out;
+    for (double x : xs)
+      if (out.empty() || x - out.back() > 1e-9) out.push_back(x);
+    return out;
+  };
+  const std::vector<double> joint_ts = {0.21, 0.5, 0.83};
+  for (int r = 0; r < rows; ++r) {
+    const double y0 = r, y1 = r + 1.0;
+    const std::vector<double> below = bed_points(r - 1, r), above = bed_points(r, r + 1);
+    for (std::size_t k = 0; k + 1 < cuts[r].size(); ++k) {
+      const double xb0 = cuts[r][k].first, xt0 = cuts[r][k].second;
+      const double xb1 = cuts[r][k + 1].first, xt1 = cuts[r][k + 1].second;
+      std::vector<Pt> ring;
+      for (double x : below)
+        if (x >= xb0 - 1e-12 && x < xb1 - 1e-9) ring.push_back({std::max(x, xb0), y0});
+      if (ring.empty() || std::abs(ring.front()[0] - xb0) > 1e-12) ring.insert(ring.begin(), {xb0, y0});
+      ring.front()[0] = xb0;
+      ring.push_back({xb1, y0});
+      for (double t : joint_ts) ring.push_back({xb1 + t * (xt1 - xb1), y0 + t});
+      std::vector<Pt> top;
+      for (double x : above)
+        if (x > xt0 + 1e-9 && x < xt1 - 1e-9) top.push_back({x, y1});
+      ring.push_back({xt1, y1});
+      for (auto it = top.rbegin(); it != top.rend(); ++it) ring.push_back(*it);
+      ring.push_back({xt0, y1});
+      for (auto it = joint_ts.rbegin(); it != joint_ts.rend(); ++it)
+        ring.push_back({xb0 + *it * (xt0 - xb0), y0 + *it});
+      // Drop the duplicate bottom start if the bed list already had xb0.
+      std::vector<Pt> clean;
+      for (const Pt& p : ring)
+        if (clean.empty() || std::hypot(p[0] - clean.back()[0], p[1] - clean.back()[1]) > 1e-9) clean.push_back(p);
+      block_of[r].push_back(add_block(m, clean));
+    }
+  }
+  if (joints) {
+    // Joint lengths from the construction: slanted joints within a row, bed overlaps between rows.
+    for (int r = 0; r < rows; ++r)
+      for (std::size_t k = 1; k + 1 < cuts[r].size(); ++k) {
+        const double l = std::hypot(cuts[r][k].second - cuts[r][k].first, 1.0);
+        (*joints)[{block_of[r][k - 1], block_of[r][k]}] = l;
+      }
+    for (int r = 0; r + 1 < rows; ++r)
+      for (std::size_t i = 0; i + 1 < cuts[r].size(); ++i)
+        for (std::size_t k = 0; k + 1 < cuts[r + 1].size(); ++k) {
+          const double lo = std::max(cuts[r][i].second, cuts[r + 1][k].first);
+          const double hi = std::min(cuts[r][i + 1].second, cuts[r + 1][k + 1].first);
+          if (hi - lo > 1e-9) (*joints)[{block_of[r][i], block_of[r + 1][k]}] = hi - lo;
+        }
+  }
+  return m;
+}
+
+}  // namespace
+
+class ConformingAssembly : public ::testing::TestWithParam<std::tuple<unsigned, double>> {};
+
+TEST_P(ConformingAssembly, IsStressFreeAndLengthsAddUp) {
+  const auto [seed, d] = GetParam();
+  std::map<std::pair<Index, Index>, double> joints;
+  Model m = staggered_assembly(seed, d, &joints);
+  const DetectionReport r = detect_contacts(m, true);
+  EXPECT_GT(r.corner_corner, 0);  // the slanted joints' ends at the beds
+  for (std::size_t i = 0; i < m.contacts.size(); ++i) {
+    if (m.contacts.type[i] == ContactType::CornerEdge && m.contacts.e0[i] != m.contacts.e1[i]) {
+      // Along straight shared edges the gap is zero; next to a rounded corner of B (arc normal) it is
+      // the small positive distance from the corner to the arc.
+      EXPECT_GE(m.contacts.gap[i], -kGeomTol);
+      EXPECT_LE(m.contacts.gap[i], d);
+    }
+    if (m.contacts.type[i] == ContactType::CornerCorner) {
+      EXPECT_GE(m.contacts.gap[i], -kGeomTol);
+      EXPECT_LE(m.contacts.gap[i], d);
+    }
+  }
+  // Points in the flat parts of B's edges touch exactly.
+  int flat = 0;
+  for (std::size_t i = 0; i < m.contacts.size(); ++i) {
+    const double n2 = m.contacts.nx[i] * m.contacts.nx[i] + m.contacts.ny[i] * m.contacts.ny[i];
+    EXPECT_NEAR(n2, 1.0, kGeomTol);
+    if (std::abs(m.contacts.ny[i]) > 1 - 1e-12 && m.contacts.type[i] == ContactType::CornerEdge) {
+      EXPECT_NEAR(m.contacts.gap[i], 0.0, kGeomTol);
+      ++flat;
+    }
+  }
+  EXPECT_GT(flat, 0);
+  // Every joint once.
+  for (const auto& [pair, len] : joints)
+    EXPECT_NEAR(pair_length(m, pair.first, pair.second), len, 1e-12 * len) << pair.first << "-" << pair.second;
+  // Blocks that share no joint may still be within d near a junction (joint ends of two rows close
+  // together), but such contacts are open and have no length.
+  for (std::size_t i = 0; i < m.contacts.size(); ++i) {
+    const Index a = std::min(m.contacts.block_a[i], m.contacts.block_b[i]);
+    const Index b = std::max(m.contacts.block_a[i], m.contacts.block_b[i]);
+    if (joints.count({a, b})) continue;
+    EXPECT_EQ(m.contacts.length[i], 0.0) << a << "-" << b;
+    EXPECT_GT(m.contacts.gap[i], 0.0) << a << "-" << b;
+  }
+}
+
+// Several layouts; d = 0.05 makes some bed edges next to joint ends shorter than 2d (d' < d).
+INSTANTIATE_TEST_SUITE_P(Seeds, ConformingAssembly,
+                         ::testing::Combine(::testing::Values(7u, 8u, 9u, 10u), ::testing::Values(0.02, 0.05)));
+
+TEST(ContactDetection, DeterministicSortedOrderAndBinSizeIndependence) {
+  const double d = 0.02;
+  Model m = staggered_assembly(11, d, nullptr);
+  // Perturb every gridpoint by up to d: gaps and overlaps of all kinds.
+  std::mt19937 rng(3);
+  std::uniform_real_distribution<double> u(-d, d);
+  for (std::size_t g = 0; g < m.gp.size(); ++g) {
+    m.gp.x[g] += u(rng);
+    m.gp.y[g] += u(rng);
+  }
+  Model brute = m, tiny = m, coarse = m;
+  detect_contacts(m, true);
+  contact::detect_contacts_with_cell(brute, true, 1e6);  // one cell: every edge is a candidate
+  contact::detect_contacts_with_cell(tiny, true, 0.25 * d);
+  contact::detect_contacts_with_cell(coarse, true, 1.3);
+  ASSERT_GT(m.contacts.size(), 50u);
+  for (const Model* o : {&brute, &tiny, &coarse}) {
+    ASSERT_EQ(o->contacts.size(), m.contacts.size());
+    for (std::size_t i = 0; i < m.contacts.size(); ++i) {
+      // Same candidates, same arithmetic: bitwise equal.
+      EXPECT_EQ(o->contacts.corner[i], m.contacts.corner[i]);
+      EXPECT_EQ(o->contacts.block_b[i], m.contacts.block_b[i]);
+      EXPECT_EQ(o->contacts.e0[i], m.contacts.e0[i]);
+      EXPECT_EQ(o->contacts.e1[i], m.contacts.e1[i]);
+      EXPECT_EQ(o->contacts.gap[i], m.contacts.gap[i]);
+      EXPECT_EQ(o->contacts.nx[i], m.contacts.nx[i]);
+      EXPECT_EQ(o->contacts.xi[i], m.contacts.xi[i]);
+      EXPECT_EQ(o->contacts.length[i], m.contacts.length[i]);
+    }
+  }
+  // Sorted by (corner gid, block_b gid), strictly (one contact per key).
+  for (std::size_t i = 1; i < m.contacts.size(); ++i) {
+    const auto k0 = std::make_pair(m.gp.gid[m.contacts.corner[i - 1]], m.blocks.gid[m.contacts.block_b[i - 1]]);
+    const auto k1 = std::make_pair(m.gp.gid[m.contacts.corner[i]], m.blocks.gid[m.contacts.block_b[i]]);
+    EXPECT_LT(k0, k1);
+  }
+  // Re-detection on the same positions keeps everything and changes nothing.
+  Model again = m;
+  const DetectionReport r = detect_contacts(again, false);
+  EXPECT_EQ(r.kept, static_cast<Index>(m.contacts.size()));
+  EXPECT_EQ(r.created, 0);
+  for (std::size_t i = 0; i < m.contacts.size(); ++i) EXPECT_EQ(again.contacts.gap[i], m.contacts.gap[i]);
+  // update_contact_geometry from the detected state reproduces the detected geometry.
+  Model upd = m;
+  update_contact_geometry(upd);
+  for (std::size_t i = 0; i < m.contacts.size(); ++i) {
+    EXPECT_EQ(upd.contacts.gap[i], m.contacts.gap[i]);
+    EXPECT_EQ(upd.contacts.e0[i], m.contacts.e0[i]);
+  }
+}
+
+TEST(ContactDetection, LoneCornerOnAFaceGetsALengthOnlyWhenTouching) {
+  // A square standing on one corner on B's top face: only the corner touches, its edges leave B at
+  // 45 deg. Touching: half the shorter adjacent edge; a little above the face: no length.
+  const double d = 0.01, s = 0.2 / std::sqrt(2.0);
+  for (double lift : {0.0, 0.5 * d}) {
+    Model m = empty_model(d);
+    const Index B = add_block(m, rect(0, 0, 1, 1));
+    const Index A = add_block(m, {{0.5, 1 + lift}, {0.5 + s, 1 + lift + s}, {0.5, 1 + lift + 2 * s}, {0.5 - s, 1 + lift + s}});
+    const DetectionReport r = detect_contacts(m, true);
+    ASSERT_EQ(r.contacts, 1);
+    const Index i = find_contact(m, m.blocks.ring_gp[m.blocks.ring_offset[A]], B);
+    ASSERT_GE(i, 0);
+    EXPECT_NEAR(m.contacts.gap[i], lift, kGeomTol);
+    EXPECT_NEAR(m.contacts.length[i], lift == 0.0 ? 0.1 : 0.0, kGeomTol);
+  }
+}
