@@ -13,7 +13,7 @@ enum class DampingKind : std::uint8_t { Adaptive = 0, Local = 1, None = 2 };
 
 // Numerical (non-physical) parameters. Defaults and reasons in docs/theory.md; never tuned per case.
 struct SolverParams {
-  double timestep_factor = 0.5;     // f_R of eq 12 applied to the Gershgorin nodal-stiffness bound
+  double timestep_factor = 0.9;     // f_R of eq 12 applied to the Gershgorin nodal-stiffness bound
   DampingKind damping = DampingKind::Adaptive;
   double local_damping = 0.8;       // alpha of local non-viscous damping (Cundall 1989)
   double remap_fraction = 0.25;     // remap when accumulated corner motion > fraction * rounding (eq 6)

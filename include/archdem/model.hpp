@@ -99,6 +99,10 @@ struct Contacts {
   std::vector<std::uint8_t> state; // ContactState bits
   std::vector<std::uint8_t> failed;  // 1 once strengths dropped to residual values
   std::vector<double> dilation;    // dilatant normal displacement from slip (ContactLawState::dilation), m
+  // Gid of the corner of block B that coincided with this contact's corner when both were first found
+  // (a matched pair of gridpoints): the twin's contact is merged into this one, once and for good, so a
+  // matched pair is one point contact carrying both tributary lengths; -1 when there is no twin.
+  std::vector<GlobalId> twin;
 
   std::size_t size() const { return corner.size(); }
   void resize(std::size_t n);

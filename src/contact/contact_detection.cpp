@@ -280,6 +280,67 @@ DetectionReport detect_contacts_with_cell(Model& m, bool initial, double cell_si
   std::iota(old_order.begin(), old_order.end(), std::size_t{0});
   auto old_key = [&](std::size_t i) { return std::make_pair(m.gp.gid[old.corner[i]], bl.gid[old.block_b[i]]); };
   std::sort(old_order.begin(), old_order.end(), [&](std::size_t x, std::size_t y) { return old_key(x) < old_key(y); });
+  auto find_old = [&](GlobalId corner, GlobalId block) -> std::ptrdiff_t {
+    const auto key = std::make_pair(corner, block);
+    auto it = std::lower_bound(old_order.begin(), old_order.end(), key,
+                               [&](std::size_t o, const std::pair<GlobalId, GlobalId>& k) { return old_key(o) < k; });
+    return (it != old_order.end() && old_key(*it) == key) ? static_cast<std::ptrdiff_t>(*it) : -1;
+  };
+  auto find_new = [&](GlobalId corner, GlobalId block) -> std::ptrdiff_t {
+    NewContact probe{corner, block, 0, 0, 0, 0, {}};
+    auto it = std::lower_bound(found.begin(), found.end(), probe, [](const NewContact& x, const NewContact& y) {
+      return std::tie(x.key_corner, x.key_block) < std::tie(y.key_corner, y.key_block);
+    });
+    return (it != found.end() && it->key_corner == corner && it->key_block == block) ? it - found.begin() : -1;
+  };
+
+  // 2b. Twins: a corner P of A that coincides with a gridpoint Q of B gives two candidates, (P, B) and
+  // (Q, A), at one physical point. They become one contact carrying both lengths, so that the end of
+  // an interface, where one of the two faces a rounded corner and stays apart, is not lost. The pairing
+  // is made once (when both are new) and kept by the absorber's `twin` field across re-detections.
+  std::vector<GlobalId> twin_of(found.size(), -1);
+  std::vector<char> absorbed(found.size(), 0);
+  const double coincide = 1e-3 * d + tol;
+  for (std::size_t i = 0; i < found.size(); ++i) {
+    if (absorbed[i] || twin_of[i] >= 0) continue;
+    const auto& f = found[i];
+    const std::ptrdiff_t oi = find_old(f.key_corner, f.key_block);
+    if (oi >= 0) {
+      if (old.twin[oi] >= 0) {  // an established pair: absorb the twin again if it is still found
+        const std::ptrdiff_t j = find_new(old.twin[oi], bl.gid[f.a]);
+        if (j >= 0) { absorbed[j] = 1; length[i] += length[j]; }
+        twin_of[i] = old.twin[oi];
+      }
+      continue;
+    }
+    for (Index q : {f.g.e0, f.g.e1}) {
+      if (std::hypot(m.gp.x[q] - m.gp.x[f.corner], m.gp.y[q] - m.gp.y[f.corner]) > coincide) continue;
+      const std::ptrdiff_t j = find_new(m.gp.gid[q], bl.gid[f.a]);
+      if (j < 0 || absorbed[j] || twin_of[j] >= 0 || find_old(m.gp.gid[q], bl.gid[f.a]) >= 0) continue;
+      // Keep the one that touches (smaller gap, to 1e-3 d), then the smaller corner gid.
+      const auto& g = found[j];
+      const bool keep_i = f.g.gap < g.g.gap - coincide ||
+                          (std::abs(f.g.gap - g.g.gap) <= coincide && f.key_corner < g.key_corner);
+      const std::size_t keep = keep_i ? i : static_cast<std::size_t>(j), drop = keep_i ? static_cast<std::size_t>(j) : i;
+      absorbed[drop] = 1;
+      length[keep] += length[drop];
+      twin_of[keep] = found[drop].key_corner;
+      break;
+    }
+  }
+  {  // drop the absorbed candidates (order is kept)
+    std::size_t w = 0;
+    for (std::size_t i = 0; i < found.size(); ++i)
+      if (!absorbed[i]) {
+        found[w] = found[i];
+        length[w] = length[i];
+        twin_of[w] = twin_of[i];
+        ++w;
+      }
+    found.resize(w);
+    length.resize(w);
+    twin_of.resize(w);
+  }
 
   DetectionReport rep;
   Contacts& c = m.contacts;
@@ -307,6 +368,7 @@ DetectionReport detect_contacts_with_cell(Model& m, bool initial, double cell_si
     c.gap[i] = f.g.gap;
     c.length[i] = length[i];
     c.joint[i] = joint;
+    c.twin[i] = twin_of[i];
     (f.g.type == ContactType::CornerCorner ? rep.corner_corner : rep.corner_edge)++;
     const auto key = std::make_pair(f.key_corner, f.key_block);
     while (oi < old_order.size() && old_key(old_order[oi]) < key) ++oi;
@@ -321,9 +383,14 @@ DetectionReport detect_contacts_with_cell(Model& m, bool initial, double cell_si
       c.dilation[i] = o < old.dilation.size() ? old.dilation[o] : 0.0;
       ++rep.kept;
     } else {
-      // New: bonded and stress-free at the start; a later touching has no bond.
-      c.gap_ref[i] = initial ? f.g.gap : 0.0;
-      c.failed[i] = initial ? 0 : 1;
+      // New. In the initial geometry, points that touch (gap within 1e-3 d: matched or collinear
+      // boundaries) are bonded and stress-free (gap_ref = gap). Points that are only near (inside the
+      // rounding distance but apart, e.g. a gridpoint facing a rounded corner) are not bonded and carry
+      // force only once they close: giving them gap_ref = gap would let a separated point push, which
+      // locks sliding blocks. A touching formed later has no bond either.
+      const bool bonded = initial && f.g.gap <= 1e-3 * m.rounding;
+      c.gap_ref[i] = bonded ? f.g.gap : 0.0;
+      c.failed[i] = bonded ? 0 : 1;
       ++rep.created;
     }
   }

@@ -22,9 +22,10 @@ void contact_forces(Model& m, double dt, std::span<double> fmag) {
     const double vbx = (1.0 - xi) * p.vx[b0] + xi * p.vx[b1];
     const double vby = (1.0 - xi) * p.vy[b0] + xi * p.vy[b1];
     const double dus = ((p.vx[a] - vbx) * tx + (p.vy[a] - vby) * ty) * dt;
-    ContactLawState s{c.fn[i], c.fs[i], c.us[i], c.state[i], c.failed[i]};
+    ContactLawState s{c.fn[i], c.fs[i], c.us[i], c.state[i], c.failed[i], c.dilation[i]};
     coulomb_slip(m.joint_materials[c.joint[i]], c.length[i], c.gap_ref[i] - c.gap[i], dus, s);
     c.fn[i] = s.fn; c.fs[i] = s.fs; c.us[i] = s.us; c.state[i] = s.state; c.failed[i] = s.failed;
+    c.dilation[i] = s.dilation;
     // Force on block A (compression pushes A away from B along n).
     const double fx = s.fn * nx + s.fs * tx;
     const double fy = s.fn * ny + s.fs * ty;

@@ -26,6 +26,7 @@ void Contacts::resize(std::size_t n) {
   for (auto* v : {&xi, &nx, &ny, &gap, &gap_ref, &length, &fn, &fs, &us, &dilation}) v->resize(n, 0.0);
   state.resize(n, kContactIntact);
   failed.resize(n, 0);
+  twin.resize(n, -1);
 }
 
 InterfaceKind interface_kind(BlockKind a, BlockKind b) {

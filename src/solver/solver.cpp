@@ -306,7 +306,7 @@ StageResult Solver::run_stage(const StageSpec& s, std::int64_t budget) {
     load = c_.group(s.load_group);
     if (!load) throw InputError("stage '" + s.name + "': unknown load group '" + s.load_group + "'");
     for (Index i : load->gp) {
-      p.fix[i] = s.prescribe_x ? kFixXY : static_cast<std::uint8_t>(p.fix[i] | kFixY);
+      p.fix[i] = s.prescribe_x ? static_cast<std::uint8_t>(kFixXY) : static_cast<std::uint8_t>(p.fix[i] | kFixY);
       p.vx_fix[i] = s.velocity_x;
       p.vy_fix[i] = s.velocity_y;
       if (s.prescribe_x) p.vx[i] = s.velocity_x;

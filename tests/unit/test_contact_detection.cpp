@@ -138,14 +138,15 @@ TEST(ContactDetection, CornerEdgeGapAndNormalAreExact) {
   ASSERT_GE(i, 0);
   EXPECT_EQ(m.contacts.type[i], ContactType::CornerEdge);
   EXPECT_NEAR(m.contacts.gap[i], g, kGeomTol);
-  EXPECT_NEAR(m.contacts.gap_ref[i], g, kGeomTol);  // initial: stress-free
+  // Initially apart (gap 0.3 d > 1e-3 d): near but not touching, so not bonded: no force until it closes.
+  EXPECT_EQ(m.contacts.gap_ref[i], 0.0);
   EXPECT_NEAR(m.contacts.nx[i], 0.0, kGeomTol);
   EXPECT_NEAR(m.contacts.ny[i], 1.0, kGeomTol);
   // B's top edge runs (1,1) -> (0,1) in the CCW ring: xi = 0.6 at x = 0.4.
   EXPECT_EQ(m.contacts.e0[i], m.blocks.ring_gp[m.blocks.ring_offset[B] + 2]);
   EXPECT_EQ(m.contacts.e1[i], m.blocks.ring_gp[m.blocks.ring_offset[B] + 3]);
   EXPECT_NEAR(m.contacts.xi[i], 0.6, kGeomTol);
-  EXPECT_EQ(m.contacts.failed[i], 0);
+  EXPECT_EQ(m.contacts.failed[i], 1);
   // Overlap: gap negative, same normal and edge.
   translate(m, A, 0.0, -2 * g);
   update_contact_geometry(m);
@@ -231,6 +232,7 @@ TEST(ContactDetection, DeletedWhenSeparatedAndHistoryKeptAcrossRedetection) {
   m.contacts.us[0] = 6e-6;
   m.contacts.state[0] = kContactSlipPast;
   m.contacts.dilation[0] = 1e-7;
+  m.contacts.failed[0] = 0;  // pretend bonded, to see that `failed` is carried over too
   // Move A down 0.8d: both corners within d; the left one is kept, the right one is new.
   translate(m, A, 0, -0.8 * d);
   r = detect_contacts(m, false);
@@ -246,8 +248,8 @@ TEST(ContactDetection, DeletedWhenSeparatedAndHistoryKeptAcrossRedetection) {
   EXPECT_EQ(m.contacts.us[il], 6e-6);
   EXPECT_EQ(m.contacts.state[il], kContactSlipPast);
   EXPECT_EQ(m.contacts.dilation[il], 1e-7);
-  EXPECT_EQ(m.contacts.failed[il], 0);
-  EXPECT_NEAR(m.contacts.gap_ref[il], 0.5 * d, kGeomTol);  // stress-free gap of the initial geometry
+  EXPECT_EQ(m.contacts.failed[il], 0);             // history carried over (set by the test above)
+  EXPECT_EQ(m.contacts.gap_ref[il], 0.0);          // initially 0.5 d apart: not bonded
   EXPECT_NEAR(m.contacts.gap[il], -0.3 * d, kGeomTol);
   // New touching after the start: no bond, stress-free at zero gap.
   EXPECT_EQ(m.contacts.gap_ref[ir], 0.0);
@@ -282,7 +284,7 @@ TEST(ContactDetection, LengthsAddUpToTheSharedEdgeMatchingAndNonMatching) {
     const Index A = add_block(m, rect(0, 0, 1, 1, {{0.5}, {0.13, 0.4, 0.77}, {0.5}, {}}));
     const Index B = add_block(m, rect(1, 0, 2, 1, {{}, {}, {}, {1 - 0.77, 1 - 0.4, 1 - 0.13}}));
     const DetectionReport r = detect_contacts(m, true);
-    EXPECT_EQ(r.contacts, 10);  // 5 gridpoints on each side of the interface
+    EXPECT_EQ(r.contacts, 5);  // 5 matched pairs of gridpoints: one contact per pair (twins merged)
     EXPECT_NEAR(pair_length(m, A, B), 1.0, 1e-12);
     // Matching mesh: stress-free and touching; the 90 deg corner-corner pairs have zero gap too.
     for (std::size_t i = 0; i < m.contacts.size(); ++i) {

@@ -43,7 +43,7 @@ TEST(Verification, BiaxialCompressionMohrCoulombPeak) {
   load.load_group = "platen";
   load.velocity_y = -2e-3;
   load.prescribe_x = false;
-  load.max_displacement = 0.02;   // axial strain 2%: the peak is at ~0.5%
+  load.max_displacement = 0.008;  // axial strain 0.8%: yield at ~0.41%, then the plastic plateau
   load.max_steps = 10000000;
   SerialCommunicator comm;
   Solver solver(c, comm);
@@ -54,13 +54,28 @@ TEST(Verification, BiaxialCompressionMohrCoulombPeak) {
   const double s1 = s3 * nphi + 2 * 10e3 * std::sqrt(nphi);
   // Platen load = (|syy| - s3) W: the applied top load s3 W stays on the prescribed gridpoints.
   const double s1_measured = s3 + solver.peak_load() / W;
-  // 1%: the loading rate (strain rate 2e-3 /s against a patch period ~ 0.02 s) adds inertial stresses
-  // of order rho H a, negligible; the residual of the relaxation is below 1e-4 of the stress.
+  // 1%: the side loads are fixed nodal forces, so the confining stress grows as the sides shorten
+  // (by the axial strain, <= 0.8%: s1 up to 3 x 0.8% x s3 / s1 = 0.65% high); the loading rate (strain
+  // rate 2e-3 /s against a patch period ~ 0.02 s) adds inertial stresses of order rho H a, negligible.
   EXPECT_NEAR(s1_measured, s1, 0.01 * s1);
+  // At the end no zone is outside the yield surface for the confinement it actually has,
+  // s1 <= s3' N_phi + 2 c sqrt(N_phi) with s1, s3' the zone's in-plane principal stresses (szz is
+  // intermediate), to 0.1%; all zones have yielded, and on average they sit on the surface within 1%
+  // (zones oscillate slightly off it while the platen keeps moving).
   std::size_t yielding = 0;
+  double sum_major = 0, sum_surface = 0;
   for (std::size_t e = 0; e < m.zones.size(); ++e) {
-    EXPECT_NEAR(-m.zones.syy[e], s1, 0.01 * s1);  // homogeneous at the ultimate state
+    const double cen = 0.5 * (m.zones.sxx[e] + m.zones.syy[e]);
+    const double rad = std::hypot(0.5 * (m.zones.sxx[e] - m.zones.syy[e]), m.zones.sxy[e]);
+    const double major = -(cen - rad), minor = -(cen + rad);  // compression positive
+    EXPECT_LT(-m.zones.szz[e], major);
+    EXPECT_GT(-m.zones.szz[e], minor);
+    const double s1_zone = minor * nphi + 2 * 10e3 * std::sqrt(nphi);
+    EXPECT_LT(major, 1.001 * s1_zone);
+    sum_major += major;
+    sum_surface += s1_zone;
     yielding += (m.zones.state[e] & kZoneShearPast) ? 1 : 0;
   }
   EXPECT_EQ(yielding, m.zones.size());
+  EXPECT_NEAR(sum_major, sum_surface, 0.01 * sum_surface);
 }

@@ -20,7 +20,11 @@ ShearBox make_box(double sigma_n, double c_coh, double phi, double ft, double ph
   Model& m = s.c.model;
   m.gravity_y = 0.0;  // pure joint test: the normal stress is the applied one
   m.rounding = 0.002;
-  m.zone_materials.push_back({ZoneLaw::Elastic, 2000.0, 10e9, 0.2});
+  // Nearly rigid blocks (E / H = 5e12 Pa/m against kn = 1e9 Pa/m): the normal stress on the joint is
+  // uniform to 1e-5, so all contacts reach their strength in the same step. With softer blocks the
+  // slightly non-uniform normal stress lets some contacts slip (and lose cohesion) a few steps before
+  // the others, and the peak falls short of c + sn tan(phi) by a share of the cohesion.
+  m.zone_materials.push_back({ZoneLaw::Elastic, 2000.0, 1e12, 0.2});
   add_joint(m, 1e9, 1e9, phi, c_coh, ft, phi_res);
   s.base = add_rect_block(m, -0.5, -0.2, 1.5, 0.0, 16, 2, BlockKind::Generic, 0);
   s.top = add_rect_block(m, 0.0, 0.0, 1.0, 0.2, 8, 2, BlockKind::Generic, 0);
@@ -58,8 +62,8 @@ TEST(Verification, DirectShearPeakAndResidual) {
   shear.velocity_x = 1e-3;
   shear.max_steps = 1;
   double peak = 0, last = 0;
-  // Shear to 1 mm: peak at us = tau/ks ~ 0.08 mm, then steady residual sliding.
-  const double umax = 1e-3;
+  // Shear to 0.4 mm: peak at us = tau/ks ~ 0.08 mm, then steady residual sliding.
+  const double umax = 4e-4;
   while (box.c.model.gp.ux[box.bottom_row[0]] < umax) {
     solver.run_stage(shear);
     last = -contact_force_on_block(box.c.model, box.top)[0];

@@ -48,9 +48,10 @@ TEST(Verification, VoussoirArchSelfWeightEquilibrium) {
   }
   EXPECT_EQ(joint_force.size(), static_cast<std::size_t>(n + 1));  // 15 mortar joints + 2 springings
   for (const auto& [pair, f] : joint_force) EXPECT_GT(f, 0.0) << pair.first << "-" << pair.second;
-  // Vertical reactions carry the weight of the ring and of the fixed springing blocks (0.8 m x 0.4 m each).
+  // Vertical reactions carry the weight of the ring (16 straight-sided voussoirs: area
+  // n/2 (re^2 - ri^2) sin(pi/n)) and of the fixed springing blocks (0.8 m x 0.4 m each).
   double ry = 0;
   for (std::size_t i = 0; i < m.gp.size(); ++i) ry += m.gp.ry[i];
-  const double weight = 2000.0 * 9.81 * (kPi / 2 * (re * re - ri * ri) + 2 * 0.8 * 0.4);
+  const double weight = 2000.0 * 9.81 * (n / 2.0 * (re * re - ri * ri) * std::sin(kPi / n) + 2 * 0.8 * 0.4);
   EXPECT_NEAR(ry, weight, 1e-3 * weight);
 }
