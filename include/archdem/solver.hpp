@@ -3,6 +3,7 @@
 #include <array>
 #include <chrono>
 #include <functional>
+#include <span>
 #include <string>
 #include <vector>
 
@@ -29,10 +30,17 @@ struct History {
 };
 
 // Hooks a parallel run plugs in; the serial solver leaves them empty.
+// With hooks set, the solver treats gridpoints it does not own as ghosts: their forces, masses and
+// motion are never trusted (they are overwritten by halo_forward, called right after integration),
+// they take no part in the time step, the instability check or any global sum (docs/parallel.md).
 struct SolverHooks {
   std::function<void(Model&)> halo_forward;   // ghost gridpoint state (x, v, u) up to date
   std::function<void(Model&)> after_detect;   // rebuild halo after re-detection
   std::function<bool(Index)> owns_gridpoint;  // which gridpoints this rank owns (all when empty)
+  // Called (collectively) before every re-detection. May replace the local model (new gridpoint and
+  // block sets); then it maps each per-gridpoint array in `gp_arrays` (indexed by the old local
+  // gridpoints) onto the new local gridpoints by global id and returns true.
+  std::function<bool(Model&, std::span<std::vector<double>* const> gp_arrays)> before_detect;
 };
 
 class Solver {
@@ -67,6 +75,10 @@ class Solver {
   void update_timestep();
   void record_histories();
   void check_motion(double max_move, Index gp);
+  void size_gridpoint_arrays();
+  bool owned(std::size_t i) const {
+    return !hooks_.owns_gridpoint || hooks_.owns_gridpoint(static_cast<Index>(i));
+  }
 
   CaseSpec& c_;
   Model& m_;

@@ -37,23 +37,9 @@ void Solver::initialise() {
   gravity_mass_.assign(n, 0.0);
   lumped_masses(m_, gravity_mass_);
   m_.gp.mass = gravity_mass_;
-  fmag_.assign(n, 0.0);
   fx_prev_.assign(n, 0.0);
   fy_prev_.assign(n, 0.0);
-  uacc_.assign(m_.blocks.size(), 0.0);
-  for (std::size_t i = 0; i < n; ++i)
-    if (!(gravity_mass_[i] > 0))
-      throw InputError("gridpoint " + std::to_string(m_.gp.gid[i]) + " has no mass (belongs to no zone)");
-  // A gridpoint moving more than 10% of its shortest zone edge in one step is not physics: at a stable
-  // time step waves cross at most one zone per step and material velocities are far below wave speeds.
-  unstable_move_.assign(n, std::numeric_limits<double>::infinity());
-  for (const auto& g : m_.zones.gp)
-    for (int i = 0; i < 3; ++i) {
-      const Index a = g[i], b = g[(i + 1) % 3];
-      const double l = std::hypot(m_.gp.x[a] - m_.gp.x[b], m_.gp.y[a] - m_.gp.y[b]);
-      unstable_move_[a] = std::min(unstable_move_[a], 0.1 * l);
-      unstable_move_[b] = std::min(unstable_move_[b], 0.1 * l);
-    }
+  size_gridpoint_arrays();
   {
     PhaseTimer t{phase_s_[kPhaseDetect]};
     detect_contacts(m_, true);
@@ -66,11 +52,41 @@ void Solver::initialise() {
   for (const auto& h : c_.histories) histories_.push_back({h.name, {}});
 }
 
+// Work arrays that follow the gridpoints and blocks of the (local) model; gravity_mass_, fx_prev_ and
+// fy_prev_ are set by the caller.
+void Solver::size_gridpoint_arrays() {
+  const std::size_t n = m_.gp.size();
+  fmag_.assign(n, 0.0);
+  uacc_.assign(m_.blocks.size(), 0.0);
+  for (std::size_t i = 0; i < n; ++i) {
+    if (gravity_mass_[i] > 0) continue;
+    if (owned(i))
+      throw InputError("gridpoint " + std::to_string(m_.gp.gid[i]) + " has no mass (belongs to no zone)");
+    // A ghost may touch none of this rank's zones; its motion is overwritten by the halo exchange, a
+    // placeholder mass only keeps the integration of it finite.
+    gravity_mass_[i] = 1.0;
+  }
+  // A gridpoint moving more than 10% of its shortest zone edge in one step is not physics: at a stable
+  // time step waves cross at most one zone per step and material velocities are far below wave speeds.
+  // Reference geometry, so the limit does not depend on when the (local) model was built.
+  unstable_move_.assign(n, std::numeric_limits<double>::infinity());
+  for (const auto& g : m_.zones.gp)
+    for (int i = 0; i < 3; ++i) {
+      const Index a = g[i], b = g[(i + 1) % 3];
+      const double l = std::hypot(m_.gp.x0[a] - m_.gp.x0[b], m_.gp.y0[a] - m_.gp.y0[b]);
+      unstable_move_[a] = std::min(unstable_move_[a], 0.1 * l);
+      unstable_move_[b] = std::min(unstable_move_[b], 0.1 * l);
+    }
+}
+
 void Solver::update_timestep() {
   const std::size_t n = m_.gp.size();
   stiffness_.assign(n, 0.0);
   nodal_stiffness_zones(m_, stiffness_);
   nodal_stiffness_contacts(m_, stiffness_);
+  // Ghosts lack some of their zones and contacts: their bound is not theirs to give (their owner has it).
+  for (std::size_t i = 0; i < n; ++i)
+    if (!owned(i)) stiffness_[i] = 0.0;
   inertial_mass_ = gravity_mass_;
   const double f = c_.params.timestep_factor;
   if (c_.params.density_scaling > 0) {
@@ -104,10 +120,6 @@ void Solver::check_motion(double max_move, Index gp) {
 void Solver::step(bool measure) {
   Gridpoints& p = m_.gp;
   const std::size_t n = p.size();
-  if (hooks_.halo_forward) {
-    PhaseTimer t{phase_s_[kPhaseHaloForward]};
-    hooks_.halo_forward(m_);
-  }
   std::fill(p.fx.begin(), p.fx.end(), 0.0);
   std::fill(p.fy.begin(), p.fy.end(), 0.0);
   std::span<double> fmag;
@@ -138,8 +150,37 @@ void Solver::step(bool measure) {
     const bool local = c_.params.damping == DampingKind::Local;
     st = integrate(m_, inertial_mass_, dt_, local ? 0.0 : alpha_, local ? c_.params.local_damping : 0.0);
   }
+  if (hooks_.halo_forward) {
+    // Right after integration, so that ghosts are exact for the remap trigger, for detection and for
+    // the next step (docs/parallel.md).
+    PhaseTimer t{phase_s_[kPhaseHaloForward]};
+    hooks_.halo_forward(m_);
+  }
+  if (hooks_.owns_gridpoint) {
+    // Ghost motion before the exchange was not physics: judge and measure owned gridpoints only.
+    st.max_step_move = 0;
+    st.max_step_move_gp = -1;
+    for (std::size_t i = 0; i < n; ++i) {
+      if (!owned(i)) continue;
+      const double move = std::max(std::abs(p.vx[i]), std::abs(p.vy[i])) * dt_;
+      if (!(move <= st.max_step_move)) {
+        st.max_step_move = std::isnan(move) ? std::numeric_limits<double>::infinity() : move;
+        st.max_step_move_gp = static_cast<Index>(i);
+      }
+    }
+  }
   check_motion(st.max_step_move, st.max_step_move_gp);
   ke_ = st.ke;
+  if (hooks_.owns_gridpoint && measure) {
+    ExactSum ke(1);
+    auto term = [&](std::size_t i) { return 0.5 * inertial_mass_[i] * (p.vx[i] * p.vx[i] + p.vy[i] * p.vy[i]); };
+    for (std::size_t i = 0; i < n; ++i)
+      if (owned(i)) ke.observe(0, term(i));
+    ke.agree_scale(comm_);
+    for (std::size_t i = 0; i < n; ++i)
+      if (owned(i)) ke.add(0, term(i));
+    ke.finish(comm_, std::span<double>(&ke_, 1));
+  }
   ++step_;
   time_ += dt_;
   // Remap trigger (eq 6): accumulated largest corner motion per block.
@@ -158,19 +199,21 @@ void Solver::step(bool measure) {
   comm_.max(std::span<double>(&flag, 1));
   if (flag > 0) {
     PhaseTimer t{phase_s_[kPhaseDetect]};
+    if (hooks_.before_detect) {
+      std::vector<double>* arrays[] = {&gravity_mass_, &fx_prev_, &fy_prev_};
+      if (hooks_.before_detect(m_, arrays)) size_gridpoint_arrays();
+    }
     detect_contacts(m_, false);
     if (hooks_.after_detect) hooks_.after_detect(m_);
     std::fill(uacc_.begin(), uacc_.end(), 0.0);
     update_timestep();
     ++remaps_;
   }
-  (void)n;
 }
 
 void Solver::compute_ratio_and_alpha(bool measure) {
   const Gridpoints& p = m_.gp;
   const std::size_t n = p.size();
-  auto owned = [&](std::size_t i) { return !hooks_.owns_gridpoint || hooks_.owns_gridpoint(static_cast<Index>(i)); };
   const bool adaptive = c_.params.damping == DampingKind::Adaptive;
   if (adaptive) {
     // Adaptive mass-proportional damping: alpha = 2 omega_0, omega_0^2 the Rayleigh quotient of the last
@@ -243,7 +286,6 @@ double Solver::group_load_y(const std::string& name) {
   const GridpointGroup* g = c_.group(name);
   if (!g) throw InputError("unknown gridpoint group '" + name + "'");
   ExactSum s(1);
-  auto owned = [&](Index i) { return !hooks_.owns_gridpoint || hooks_.owns_gridpoint(i); };
   for (Index i : g->gp)
     if (owned(i)) s.observe(0, m_.gp.ry[i]);
   s.agree_scale(comm_);
@@ -258,7 +300,6 @@ double Solver::group_displacement_y(const std::string& name) {
   const GridpointGroup* g = c_.group(name);
   if (!g) throw InputError("unknown gridpoint group '" + name + "'");
   ExactSum s(2);
-  auto owned = [&](Index i) { return !hooks_.owns_gridpoint || hooks_.owns_gridpoint(i); };
   for (Index i : g->gp)
     if (owned(i)) { s.observe(0, m_.gp.uy[i]); s.observe(1, 1.0); }
   s.agree_scale(comm_);

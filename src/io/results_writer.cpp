@@ -1,0 +1,190 @@
+// Parallel HDF5 writes. This file includes <mpi.h> only for the MPI-IO file-access property
+// (H5Pset_fapl_mpio); all other MPI use lives in src/parallel (docs/parallel.md).
+// C API only: keep Open MPI's C++ bindings (and their link dependency) out.
+#define OMPI_SKIP_MPICXX 1
+#define MPICH_SKIP_MPICXX 1
+#include "io/results_writer.hpp"
+
+#include <hdf5.h>
+#include <mpi.h>
+
+#include <stdexcept>
+
+namespace archdem {
+
+namespace {
+
+struct H5 {  // closes an HDF5 handle
+  hid_t id;
+  herr_t (*close)(hid_t);
+  ~H5() {
+    if (id >= 0) close(id);
+  }
+};
+
+hid_t checked(hid_t id, const std::string& what) {
+  if (id < 0) throw RunError("HDF5: cannot " + what);
+  return id;
+}
+
+// H5Lexists fails when an intermediate group is missing: test the path one component at a time.
+bool exists(hid_t file, const std::string& path) {
+  std::size_t pos = 0;
+  while (true) {
+    pos = path.find('/', pos + 1);
+    const std::string part = path.substr(0, pos);
+    if (!part.empty() && part != "/" && H5Lexists(file, part.c_str(), H5P_DEFAULT) <= 0) return false;
+    if (pos == std::string::npos) return true;
+  }
+}
+
+hid_t link_props() {
+  hid_t l = H5Pcreate(H5P_LINK_CREATE);
+  H5Pset_create_intermediate_group(l, 1);
+  return l;
+}
+
+// File selection: the union of the runs of consecutive ids.
+void select_ids(hid_t space, const std::vector<GlobalId>& gid) {
+  H5Sselect_none(space);
+  std::size_t k = 0;
+  while (k < gid.size()) {
+    std::size_t e = k + 1;
+    while (e < gid.size() && gid[e] == gid[e - 1] + 1) ++e;
+    const hsize_t start = static_cast<hsize_t>(gid[k]), count = e - k;
+    H5Sselect_hyperslab(space, H5S_SELECT_OR, &start, nullptr, &count, nullptr);
+    k = e;
+  }
+}
+
+hid_t memory_space(std::size_t n) {
+  const hsize_t d = n > 0 ? n : 1;
+  hid_t s = H5Screate_simple(1, &d, nullptr);
+  if (n == 0) H5Sselect_none(s);
+  return s;
+}
+
+hid_t open_or_create(hid_t file, const std::string& path, hid_t type, std::size_t n) {
+  if (exists(file, path)) return checked(H5Dopen2(file, path.c_str(), H5P_DEFAULT), "open " + path);
+  const hsize_t d = n;
+  H5 space{H5Screate_simple(1, &d, nullptr), H5Sclose};
+  H5 lcpl{link_props(), H5Pclose};
+  return checked(H5Dcreate2(file, path.c_str(), type, space.id, lcpl.id, H5P_DEFAULT, H5P_DEFAULT), "create " + path);
+}
+
+template <class T>
+void write_by_id(hid_t file, const std::string& path, hid_t type, std::size_t n, const std::vector<GlobalId>& gid,
+                 const T* values) {
+  H5 dset{open_or_create(file, path, type, n), H5Dclose};
+  H5 fspace{H5Dget_space(dset.id), H5Sclose};
+  select_ids(fspace.id, gid);
+  H5 mspace{memory_space(gid.size()), H5Sclose};
+  H5 dxpl{H5Pcreate(H5P_DATASET_XFER), H5Pclose};
+  H5Pset_dxpl_mpio(dxpl.id, H5FD_MPIO_COLLECTIVE);
+  if (H5Dwrite(dset.id, type, mspace.id, fspace.id, dxpl.id, values) < 0) throw RunError("HDF5: cannot write " + path);
+}
+
+std::vector<double> read_by_id(hid_t file, const std::string& path, const std::vector<GlobalId>& gid) {
+  H5 dset{checked(H5Dopen2(file, path.c_str(), H5P_DEFAULT), "open " + path), H5Dclose};
+  H5 fspace{H5Dget_space(dset.id), H5Sclose};
+  select_ids(fspace.id, gid);
+  H5 mspace{memory_space(gid.size()), H5Sclose};
+  H5 dxpl{H5Pcreate(H5P_DATASET_XFER), H5Pclose};
+  H5Pset_dxpl_mpio(dxpl.id, H5FD_MPIO_COLLECTIVE);
+  std::vector<double> out(gid.size() > 0 ? gid.size() : 1);
+  if (H5Dread(dset.id, H5T_NATIVE_DOUBLE, mspace.id, fspace.id, dxpl.id, out.data()) < 0)
+    throw RunError("HDF5: cannot read " + path);
+  out.resize(gid.size());
+  return out;
+}
+
+hid_t mpio_access() {
+  hid_t fapl = H5Pcreate(H5P_FILE_ACCESS);
+  H5Pset_fapl_mpio(fapl, MPI_COMM_WORLD, MPI_INFO_NULL);
+  return fapl;
+}
+
+}  // namespace
+
+ResultsWriter::ResultsWriter(const std::string& path) {
+  H5 fapl{mpio_access(), H5Pclose};
+  file_ = H5Fcreate(path.c_str(), H5F_ACC_TRUNC, H5P_DEFAULT, fapl.id);
+  int bad = file_ < 0 ? 1 : 0;
+  MPI_Allreduce(MPI_IN_PLACE, &bad, 1, MPI_INT, MPI_LOR, MPI_COMM_WORLD);
+  if (bad) {
+    if (file_ >= 0) H5Fclose(file_);
+    file_ = -1;
+    throw RunError("cannot create results file '" + path + "'");
+  }
+}
+
+ResultsWriter::~ResultsWriter() {
+  if (file_ >= 0) H5Fclose(file_);
+}
+
+void ResultsWriter::flush() { H5Fflush(file_, H5F_SCOPE_GLOBAL); }
+
+void ResultsWriter::write_histories(const std::vector<History>& hs) {
+  int rank = 0;
+  MPI_Comm_rank(MPI_COMM_WORLD, &rank);
+  for (const History& h : hs) {
+    const std::vector<GlobalId> none;
+    std::vector<GlobalId> all;
+    if (rank == 0)
+      for (std::size_t i = 0; i < h.values.size(); ++i) all.push_back(static_cast<GlobalId>(i));
+    write_by_id(file_, "/histories/" + h.name, H5T_NATIVE_DOUBLE, h.values.size(), rank == 0 ? all : none,
+                h.values.data());
+  }
+}
+
+void ResultsWriter::write_field(const std::string& path, std::size_t n, const std::vector<GlobalId>& gid,
+                                const std::vector<double>& v) {
+  if (v.size() != gid.size()) throw std::invalid_argument("write_field: ids and values differ in size");
+  write_by_id(file_, path, H5T_NATIVE_DOUBLE, n, gid, v.data());
+}
+
+void ResultsWriter::write_field(const std::string& path, std::size_t n, const std::vector<GlobalId>& gid,
+                                const std::vector<std::uint8_t>& v) {
+  if (v.size() != gid.size()) throw std::invalid_argument("write_field: ids and values differ in size");
+  write_by_id(file_, path, H5T_NATIVE_UINT8, n, gid, v.data());
+}
+
+std::vector<double> ResultsWriter::read_field(const std::string& path, const std::vector<GlobalId>& gid) {
+  return read_by_id(file_, path, gid);
+}
+
+void ResultsWriter::set_attribute(const std::string& object, const std::string& name, double value) {
+  if (!exists(file_, object)) {
+    H5 lcpl{link_props(), H5Pclose};
+    H5 g{H5Gcreate2(file_, object.c_str(), lcpl.id, H5P_DEFAULT, H5P_DEFAULT), H5Gclose};
+  }
+  H5 obj{checked(H5Oopen(file_, object.c_str(), H5P_DEFAULT), "open " + object), H5Oclose};
+  if (H5Aexists(obj.id, name.c_str()) > 0) H5Adelete(obj.id, name.c_str());
+  H5 space{H5Screate(H5S_SCALAR), H5Sclose};
+  H5 a{H5Acreate2(obj.id, name.c_str(), H5T_NATIVE_DOUBLE, space.id, H5P_DEFAULT, H5P_DEFAULT), H5Aclose};
+  H5Awrite(a.id, H5T_NATIVE_DOUBLE, &value);
+}
+
+void ResultsWriter::set_attribute(const std::string& object, const std::string& name, const std::string& value) {
+  if (!exists(file_, object)) {
+    H5 lcpl{link_props(), H5Pclose};
+    H5 g{H5Gcreate2(file_, object.c_str(), lcpl.id, H5P_DEFAULT, H5P_DEFAULT), H5Gclose};
+  }
+  H5 obj{checked(H5Oopen(file_, object.c_str(), H5P_DEFAULT), "open " + object), H5Oclose};
+  if (H5Aexists(obj.id, name.c_str()) > 0) H5Adelete(obj.id, name.c_str());
+  H5 type{H5Tcopy(H5T_C_S1), H5Tclose};
+  H5Tset_size(type.id, value.size() > 0 ? value.size() : 1);
+  H5 space{H5Screate(H5S_SCALAR), H5Sclose};
+  H5 a{H5Acreate2(obj.id, name.c_str(), type.id, space.id, H5P_DEFAULT, H5P_DEFAULT), H5Aclose};
+  H5Awrite(a.id, type.id, value.c_str());
+}
+
+std::vector<double> read_field_collective(const std::string& file, const std::string& path,
+                                          const std::vector<GlobalId>& gid) {
+  H5 fapl{mpio_access(), H5Pclose};
+  H5 f{H5Fopen(file.c_str(), H5F_ACC_RDONLY, fapl.id), H5Fclose};
+  if (f.id < 0) throw RunError("cannot open '" + file + "'");
+  return read_by_id(f.id, path, gid);
+}
+
+}  // namespace archdem

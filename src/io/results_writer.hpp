@@ -1,0 +1,44 @@
+#pragma once
+// results.h5: histories and fields of a run, written collectively with parallel HDF5 (MPI-IO) into one
+// file laid out by global id, so the file does not depend on the number of ranks (docs/parallel.md).
+// Every call is collective over MPI_COMM_WORLD (MPI must be initialised).
+#include <cstdint>
+#include <string>
+#include <vector>
+
+#include "archdem/solver.hpp"
+
+namespace archdem {
+
+class ResultsWriter {
+ public:
+  // Creates (truncates) `path`. Throws RunError on every rank when the file cannot be created.
+  explicit ResultsWriter(const std::string& path);
+  ~ResultsWriter();
+  ResultsWriter(const ResultsWriter&) = delete;
+  ResultsWriter& operator=(const ResultsWriter&) = delete;
+
+  // /histories/<name>, one dataset per history; every rank passes the same values (rank 0's are written).
+  void write_histories(const std::vector<History>& h);
+  // Dataset `path` (groups created as needed) of `global_size` values; this rank supplies `values` at the
+  // global ids `gid` (ascending); every id must be supplied by exactly one rank.
+  void write_field(const std::string& path, std::size_t global_size, const std::vector<GlobalId>& gid,
+                   const std::vector<double>& values);
+  void write_field(const std::string& path, std::size_t global_size, const std::vector<GlobalId>& gid,
+                   const std::vector<std::uint8_t>& values);
+  // Reads back the values of dataset `path` at ascending global ids `gid` (collective).
+  std::vector<double> read_field(const std::string& path, const std::vector<GlobalId>& gid);
+  // Numeric and text attributes on a group or dataset (created when missing).
+  void set_attribute(const std::string& object, const std::string& name, double value);
+  void set_attribute(const std::string& object, const std::string& name, const std::string& value);
+  void flush();
+
+ private:
+  std::int64_t file_ = -1;  // hid_t
+};
+
+// Opens an existing results file for collective reading (tests, restart tools).
+std::vector<double> read_field_collective(const std::string& file, const std::string& path,
+                                          const std::vector<GlobalId>& gid);
+
+}  // namespace archdem

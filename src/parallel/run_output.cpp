@@ -1,0 +1,100 @@
+#include "parallel/run_output.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <tuple>
+
+#include "archdem/solver.hpp"
+#include "io/results_writer.hpp"
+#include "parallel/decomposition.hpp"
+#include "parallel/mpi_communicator.hpp"
+
+namespace archdem {
+
+RunCounts count_run(const Decomposition& d, MpiCommunicator& comm) {
+  Decomposition& dd = const_cast<Decomposition&>(d);
+  const Model& m = dd.local().model;
+  std::int64_t n[3] = {0, 0, 0};
+  for (Index i : d.reported_contacts()) {
+    ++n[0];
+    if (m.contacts.state[i] & kContactTension) ++n[1];
+    if (m.contacts.state[i] & kContactSlipPast) ++n[2];
+  }
+  comm.sum(n);
+  double umax = 0;
+  for (Index i : d.reported_gridpoints()) umax = std::max(umax, std::hypot(m.gp.ux[i], m.gp.uy[i]));
+  comm.max(std::span<double>(&umax, 1));
+  return {n[0], n[1], n[2], umax};
+}
+
+void write_fields(ResultsWriter& w, Decomposition& d, MpiCommunicator& comm, const std::string& group,
+                  const Solver& s) {
+  const Model& m = d.local().model;
+  {
+    const auto idx = d.reported_gridpoints();
+    std::vector<GlobalId> gid;
+    for (Index i : idx) gid.push_back(m.gp.gid[i]);
+    const std::size_t n = d.global_gridpoints();
+    auto put = [&](const char* name, const std::vector<double>& src) {
+      std::vector<double> v;
+      v.reserve(idx.size());
+      for (Index i : idx) v.push_back(src[i]);
+      w.write_field(group + "/gridpoints/" + name, n, gid, v);
+    };
+    put("x", m.gp.x); put("y", m.gp.y); put("ux", m.gp.ux); put("uy", m.gp.uy); put("vx", m.gp.vx); put("vy", m.gp.vy);
+  }
+  {
+    const auto idx = d.reported_zones();
+    std::vector<GlobalId> gid;
+    for (Index e : idx) gid.push_back(m.zones.gid[e]);
+    const std::size_t n = d.global_zones();
+    auto put = [&](const char* name, const std::vector<double>& src) {
+      std::vector<double> v;
+      for (Index e : idx) v.push_back(src[e]);
+      w.write_field(group + "/zones/" + name, n, gid, v);
+    };
+    put("sxx", m.zones.sxx); put("syy", m.zones.syy); put("sxy", m.zones.sxy); put("szz", m.zones.szz);
+    std::vector<std::uint8_t> st;
+    for (Index e : idx) st.push_back(m.zones.state[e]);
+    w.write_field(group + "/zones/state", n, gid, st);
+  }
+  {
+    // Contacts have no fixed ids: their place is their rank in the global key order.
+    const auto idx = d.reported_contacts();
+    std::vector<std::int64_t> keys;
+    for (Index i : idx) {
+      keys.push_back(m.gp.gid[m.contacts.corner[i]]);
+      keys.push_back(m.blocks.gid[m.contacts.block_b[i]]);
+    }
+    const auto all = comm.allgatherv(std::span<const std::int64_t>(keys));
+    std::vector<std::pair<std::int64_t, std::int64_t>> sorted;
+    for (std::size_t k = 0; k + 1 < all.size(); k += 2) sorted.emplace_back(all[k], all[k + 1]);
+    std::sort(sorted.begin(), sorted.end());
+    std::vector<GlobalId> pos;
+    for (std::size_t k = 0; k < idx.size(); ++k)
+      pos.push_back(std::lower_bound(sorted.begin(), sorted.end(), std::make_pair(keys[2 * k], keys[2 * k + 1])) -
+                    sorted.begin());
+    const std::size_t n = sorted.size();
+    const Contacts& c = m.contacts;
+    auto put = [&](const char* name, auto get) {
+      std::vector<double> v;
+      for (Index i : idx) v.push_back(get(i));
+      w.write_field(group + "/contacts/" + name, n, pos, v);
+    };
+    put("corner", [&](Index i) { return static_cast<double>(m.gp.gid[c.corner[i]]); });
+    put("block_b", [&](Index i) { return static_cast<double>(m.blocks.gid[c.block_b[i]]); });
+    put("fn", [&](Index i) { return c.fn[i]; });
+    put("fs", [&](Index i) { return c.fs[i]; });
+    put("us", [&](Index i) { return c.us[i]; });
+    put("gap", [&](Index i) { return c.gap[i]; });
+    put("nx", [&](Index i) { return c.nx[i]; });
+    put("ny", [&](Index i) { return c.ny[i]; });
+    std::vector<std::uint8_t> st;
+    for (Index i : idx) st.push_back(c.state[i]);
+    w.write_field(group + "/contacts/state", n, pos, st);
+  }
+  w.set_attribute(group, "step", static_cast<double>(s.steps()));
+  w.set_attribute(group, "time", s.time());
+}
+
+}  // namespace archdem

@@ -1,0 +1,28 @@
+#pragma once
+// Field output and end-of-run counts of a decomposed run (collective).
+#include <cstdint>
+#include <string>
+
+namespace archdem {
+
+class Decomposition;
+class MpiCommunicator;
+class ResultsWriter;
+class Solver;
+
+struct RunCounts {
+  std::int64_t contacts = 0;  // contacts in the list at the end
+  std::int64_t cracked = 0;   // opened in tension at some time (kContactTension)
+  std::int64_t slipped = 0;   // slipped at some time (kContactSlipPast)
+  double max_displacement = 0;  // largest |u| of any gridpoint, m
+};
+
+RunCounts count_run(const Decomposition& d, MpiCommunicator& comm);
+
+// Writes, under `group`: gridpoints/{x,y,ux,uy,vx,vy} and zones/{sxx,syy,sxy,szz,state} by gid, and
+// contacts/{corner,block_b,fn,fs,us,gap,nx,ny,state} in global key order (corner gid, block_b gid);
+// attributes step and time.
+void write_fields(ResultsWriter& w, Decomposition& d, MpiCommunicator& comm, const std::string& group,
+                  const Solver& s);
+
+}  // namespace archdem
