@@ -40,12 +40,10 @@ void offer(Closest& best, const Closest& cand, double max_dist) {
   if (cand.dist <= max_dist && better(cand, best)) best = cand;
 }
 
-void consider_vertex(const Model& m, Index b, Index k, double px, double py, double d, double max_dist,
-                     Closest& best) {
-  const Vertex v = vertex_rounding(m, b, k, d);
-  const Index n = m.blocks.ring_size(b);
+// Vertex k (already reduced mod ring size) with its rounding v.
+void consider_vertex(const Vertex& v, Index k, double px, double py, double max_dist, Closest& best) {
   Closest c;
-  c.k = ((k % n) + n) % n;
+  c.k = k;
   if (v.rounded) {
     // Arc: region is the sector between the two edge normals as seen from the centre.
     const double wx = px - v.cx, wy = py - v.cy;
@@ -54,7 +52,7 @@ void consider_vertex(const Model& m, Index b, Index k, double px, double py, dou
     const double c0 = v.n0x * wy - v.n0y * wx;   // n0 x w
     const double c1 = wx * v.n1y - wy * v.n1x;   // w x n1
     if (c0 < -tol || c1 < -tol) return;
-    const double rho = std::hypot(wx, wy);
+    const double rho = std::sqrt(wx * wx + wy * wy);
     c.kind = Feature::Arc;
     c.gap = rho - v.r;
     c.dist = std::abs(c.gap);
@@ -71,7 +69,8 @@ void consider_vertex(const Model& m, Index b, Index k, double px, double py, dou
   } else {
     // Flat or reflex vertex (or unrounded convex one): the point itself, vertex normal.
     c.kind = Feature::Vertex;
-    c.dist = std::hypot(px - v.x, py - v.y);
+    const double qx = px - v.x, qy = py - v.y;
+    c.dist = std::sqrt(qx * qx + qy * qy);
     c.gap = (px - v.x) * v.nx + (py - v.y) * v.ny;
     c.nx = v.nx;
     c.ny = v.ny;
@@ -92,8 +91,8 @@ Vertex vertex_rounding(const Model& m, Index b, Index k, double d) {
   v.y = Y[gp];
   const double ax = v.x - X[gprev], ay = v.y - Y[gprev];
   const double bx = X[gnext] - v.x, by = Y[gnext] - v.y;
-  v.l0 = std::hypot(ax, ay);
-  v.l1 = std::hypot(bx, by);
+  v.l0 = std::sqrt(ax * ax + ay * ay);
+  v.l1 = std::sqrt(bx * bx + by * by);
   if (v.l0 > 0) {
     v.n0x = ay / v.l0;
     v.n0y = -ax / v.l0;
@@ -111,7 +110,7 @@ Vertex vertex_rounding(const Model& m, Index b, Index k, double d) {
     v.n1y = v.n0y;
   }
   double sx = v.n0x + v.n1x, sy = v.n0y + v.n1y;
-  const double sl = std::hypot(sx, sy);
+  const double sl = std::sqrt(sx * sx + sy * sy);
   if (sl > 1e-12) {
     v.nx = sx / sl;
     v.ny = sy / sl;
@@ -120,14 +119,17 @@ Vertex vertex_rounding(const Model& m, Index b, Index k, double d) {
     v.ny = v.n0y;
   }
   if (!(v.l0 > 0) || !(v.l1 > 0)) return v;
-  // Turning angle theta = 180 deg - interior angle; > 0 at a convex vertex of a CCW ring.
+  // Turning angle theta = 180 deg - interior angle, in (0, pi) at a convex vertex of a CCW ring:
+  // sin(theta) = t0 x t1, cos(theta) = t0 . t1; theta > eps <=> cos(theta) < cos(eps). No trig calls:
+  // this runs for every contact every step.
   const double t0x = ax / v.l0, t0y = ay / v.l0, t1x = bx / v.l1, t1y = by / v.l1;
-  const double theta = std::atan2(t0x * t1y - t0y * t1x, t0x * t1x + t0y * t1y);
-  if (theta > kFlatTurn) {
+  const double sin_t = t0x * t1y - t0y * t1x, cos_t = t0x * t1x + t0y * t1y;
+  static const double cos_eps = std::cos(kFlatTurn);
+  if (sin_t > 0 && cos_t < cos_eps) {
     v.rounded = true;
     v.dt = std::min(d, 0.5 * std::min(v.l0, v.l1));
-    // r = d' tan(alpha/2) with alpha = pi - theta, i.e. d' / tan(theta/2).
-    v.r = v.dt / std::tan(0.5 * theta);
+    // r = d' tan(alpha/2) with alpha = pi - theta, i.e. d' / tan(theta/2) = d' (1 + cos) / sin.
+    v.r = v.dt * (1.0 + cos_t) / sin_t;
     // Centre: from the tangent point on the outgoing edge, r inwards.
     v.cx = v.x + v.dt * t1x - v.r * v.n1x;
     v.cy = v.y + v.dt * t1y - v.r * v.n1y;
@@ -135,35 +137,61 @@ Vertex vertex_rounding(const Model& m, Index b, Index k, double d) {
   return v;
 }
 
+namespace {
+
+// Flat part of edge k (reduced) between vertices with roundings v0 (start) and v1 (end).
+void consider_segment(const Vertex& v0, const Vertex& v1, Index k, double px, double py, double max_dist,
+                      Closest& best) {
+  const double ex = v1.x - v0.x, ey = v1.y - v0.y;
+  const double len = std::sqrt(ex * ex + ey * ey);
+  if (!(len > 0)) return;
+  const double tx = ex / len, ty = ey / len;
+  const double s = (px - v0.x) * tx + (py - v0.y) * ty;
+  const double s0 = v0.rounded ? v0.dt : 0.0;
+  const double s1 = len - (v1.rounded ? v1.dt : 0.0);
+  const double tol = kRegionTol * len;
+  if (s < s0 - tol || s > s1 + tol) return;
+  Closest c;
+  c.kind = Feature::Segment;
+  c.k = k;
+  c.nx = ty;
+  c.ny = -tx;
+  c.gap = (px - v0.x) * c.nx + (py - v0.y) * c.ny;
+  c.dist = std::abs(c.gap);
+  offer(best, c, max_dist);
+}
+
+inline Index reduce(Index k, Index n) { return ((k % n) + n) % n; }
+
+}  // namespace
+
 void consider_edge(const Model& m, Index b, Index k, double px, double py, double d, double max_dist,
                    Closest& best) {
   const Index n = m.blocks.ring_size(b);
-  k = ((k % n) + n) % n;
-  const Index g0 = ring_at(m, b, k), g1 = ring_at(m, b, k + 1);
-  const double ex = m.gp.x[g1] - m.gp.x[g0], ey = m.gp.y[g1] - m.gp.y[g0];
-  const double len = std::hypot(ex, ey);
-  if (len > 0) {
-    const Vertex v0 = vertex_rounding(m, b, k, d);
-    const Vertex v1 = vertex_rounding(m, b, k + 1, d);
-    const double tx = ex / len, ty = ey / len;
-    const double s = (px - m.gp.x[g0]) * tx + (py - m.gp.y[g0]) * ty;
-    const double s0 = v0.rounded ? v0.dt : 0.0;
-    const double s1 = len - (v1.rounded ? v1.dt : 0.0);
-    const double tol = kRegionTol * len;
-    if (s >= s0 - tol && s <= s1 + tol) {
-      Closest c;
-      c.kind = Feature::Segment;
-      c.k = k;
-      c.nx = ty;
-      c.ny = -tx;
-      c.gap = (px - m.gp.x[g0]) * c.nx + (py - m.gp.y[g0]) * c.ny;
-      c.dist = std::abs(c.gap);
-      offer(best, c, max_dist);
-    }
-  }
-  consider_vertex(m, b, k, px, py, d, max_dist, best);
-  consider_vertex(m, b, k + 1, px, py, d, max_dist, best);
+  k = reduce(k, n);
+  const Vertex v0 = vertex_rounding(m, b, k, d);
+  const Vertex v1 = vertex_rounding(m, b, k + 1, d);
+  consider_segment(v0, v1, k, px, py, max_dist, best);
+  consider_vertex(v0, k, px, py, max_dist, best);
+  consider_vertex(v1, reduce(k + 1, n), px, py, max_dist, best);
 }
+
+namespace {
+
+// Edges k0 .. k0+count-1 of block b with each vertex rounded once (per-step update).
+void consider_window(const Model& m, Index b, Index k0, Index count, double px, double py, double d,
+                     Closest& best) {
+  constexpr Index kMax = 8;
+  const double inf = std::numeric_limits<double>::infinity();
+  const Index n = m.blocks.ring_size(b);
+  Vertex v[kMax + 1];
+  count = std::min(count, kMax);
+  for (Index i = 0; i <= count; ++i) v[i] = vertex_rounding(m, b, k0 + i, d);
+  for (Index i = 0; i < count; ++i) consider_segment(v[i], v[i + 1], reduce(k0 + i, n), px, py, inf, best);
+  for (Index i = 0; i <= count; ++i) consider_vertex(v[i], reduce(k0 + i, n), px, py, inf, best);
+}
+
+}  // namespace
 
 Geometry contact_geometry(const Model& m, Index a, Index ka, Index b, const Closest& c, double d) {
   Geometry g;
@@ -180,7 +208,7 @@ Geometry contact_geometry(const Model& m, Index a, Index ka, Index b, const Clos
       g.e0 = g.e1 = ring_at(m, b, c.k);
       g.xi = 0.0;
       const double dx = va.cx - c.cx, dy = va.cy - c.cy;
-      const double dc = std::hypot(dx, dy);
+      const double dc = std::sqrt(dx * dx + dy * dy);
       g.gap = dc - va.r - c.r;
       if (dc > 1e-14 * (va.r + c.r + std::abs(dx) + std::abs(dy))) {
         g.nx = dx / dc;
@@ -234,7 +262,7 @@ void update_contact_geometry(Model& m) {
     if (n <= 5) {
       for (Index k = 0; k < n; ++k) consider_edge(m, b, k, px, py, d, inf, best);
     } else {
-      for (Index k = kb - 2; k <= kb + 2; ++k) consider_edge(m, b, k, px, py, d, inf, best);
+      consider_window(m, b, kb - 2, 5, px, py, d, best);
       if (best.kind == Feature::None)  // deep overlap or a jump: search the whole ring
         for (Index k = 0; k < n; ++k) consider_edge(m, b, k, px, py, d, inf, best);
     }
