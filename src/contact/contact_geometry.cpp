@@ -1,0 +1,281 @@
+// Rounded-corner geometry (Itasca-style rounding, paper 2.2 and Fig 3d-e): distance of a corner to
+// the rounded boundary of another block, normal, facing edge, contact type. No allocation.
+#include <algorithm>
+#include <cmath>
+
+#include "contact/contact_geometry.hpp"
+
+namespace archdem::contact {
+
+namespace {
+
+inline Index ring_at(const Model& m, Index b, Index k) {
+  const Index n = m.blocks.ring_size(b);
+  k %= n;
+  if (k < 0) k += n;
+  return m.blocks.ring_gp[m.blocks.ring_offset[b] + k];
+}
+
+// Relative tolerance of the Voronoi-region tests: points on a region border (tangent points, the
+// perpendicular through a flat vertex) belong to both neighbours, so round-off cannot leave a gap.
+constexpr double kRegionTol = 1e-12;
+
+int kind_rank(Feature f) {
+  // On exact ties prefer the flat part of an edge (its normal is the edge normal), then an arc.
+  switch (f) {
+    case Feature::Segment: return 0;
+    case Feature::Arc: return 1;
+    case Feature::Vertex: return 2;
+    default: return 3;
+  }
+}
+
+bool better(const Closest& a, const Closest& b) {
+  if (a.dist != b.dist) return a.dist < b.dist;
+  if (kind_rank(a.kind) != kind_rank(b.kind)) return kind_rank(a.kind) < kind_rank(b.kind);
+  return a.k < b.k;
+}
+
+void offer(Closest& best, const Closest& cand, double max_dist) {
+  if (cand.dist <= max_dist && better(cand, best)) best = cand;
+}
+
+// Vertex k (already reduced mod ring size) with its rounding v.
+void consider_vertex(const Vertex& v, Index k, double px, double py, double max_dist, Closest& best) {
+  Closest c;
+  c.k = k;
+  if (v.rounded) {
+    // Arc: region is the sector between the two edge normals as seen from the centre.
+    const double wx = px - v.cx, wy = py - v.cy;
+    const double scale = std::max(v.r, v.dt) + std::abs(wx) + std::abs(wy);
+    const double tol = kRegionTol * scale;
+    const double c0 = v.n0x * wy - v.n0y * wx;   // n0 x w
+    const double c1 = wx * v.n1y - wy * v.n1x;   // w x n1
+    if (c0 < -tol || c1 < -tol) return;
+    const double rho = std::sqrt(wx * wx + wy * wy);
+    c.kind = Feature::Arc;
+    c.gap = rho - v.r;
+    c.dist = std::abs(c.gap);
+    if (rho > 1e-14 * scale) {
+      c.nx = wx / rho;
+      c.ny = wy / rho;
+    } else {
+      c.nx = v.nx;
+      c.ny = v.ny;
+    }
+    c.cx = v.cx;
+    c.cy = v.cy;
+    c.r = v.r;
+  } else {
+    // Flat or reflex vertex (or unrounded convex one): the point itself, vertex normal.
+    c.kind = Feature::Vertex;
+    const double qx = px - v.x, qy = py - v.y;
+    c.dist = std::sqrt(qx * qx + qy * qy);
+    c.gap = (px - v.x) * v.nx + (py - v.y) * v.ny;
+    c.nx = v.nx;
+    c.ny = v.ny;
+    c.cx = v.x;
+    c.cy = v.y;
+  }
+  offer(best, c, max_dist);
+}
+
+}  // namespace
+
+Vertex vertex_rounding(const Model& m, Index b, Index k, double d) {
+  const auto& X = m.gp.x;
+  const auto& Y = m.gp.y;
+  const Index gp = ring_at(m, b, k), gprev = ring_at(m, b, k - 1), gnext = ring_at(m, b, k + 1);
+  Vertex v;
+  v.x = X[gp];
+  v.y = Y[gp];
+  const double ax = v.x - X[gprev], ay = v.y - Y[gprev];
+  const double bx = X[gnext] - v.x, by = Y[gnext] - v.y;
+  v.l0 = std::sqrt(ax * ax + ay * ay);
+  v.l1 = std::sqrt(bx * bx + by * by);
+  if (v.l0 > 0) {
+    v.n0x = ay / v.l0;
+    v.n0y = -ax / v.l0;
+  }
+  if (v.l1 > 0) {
+    v.n1x = by / v.l1;
+    v.n1y = -bx / v.l1;
+  }
+  if (!(v.l0 > 0)) {
+    v.n0x = v.n1x;
+    v.n0y = v.n1y;
+  }
+  if (!(v.l1 > 0)) {
+    v.n1x = v.n0x;
+    v.n1y = v.n0y;
+  }
+  double sx = v.n0x + v.n1x, sy = v.n0y + v.n1y;
+  const double sl = std::sqrt(sx * sx + sy * sy);
+  if (sl > 1e-12) {
+    v.nx = sx / sl;
+    v.ny = sy / sl;
+  } else {  // a spike (edges fold back): no meaningful average
+    v.nx = v.n0x;
+    v.ny = v.n0y;
+  }
+  if (!(v.l0 > 0) || !(v.l1 > 0)) return v;
+  // Turning angle theta = 180 deg - interior angle, in (0, pi) at a convex vertex of a CCW ring:
+  // sin(theta) = t0 x t1, cos(theta) = t0 . t1; theta > eps <=> cos(theta) < cos(eps). No trig calls:
+  // this runs for every contact every step.
+  const double t0x = ax / v.l0, t0y = ay / v.l0, t1x = bx / v.l1, t1y = by / v.l1;
+  const double sin_t = t0x * t1y - t0y * t1x, cos_t = t0x * t1x + t0y * t1y;
+  static const double cos_eps = std::cos(kFlatTurn);
+  if (sin_t > 0 && cos_t < cos_eps) {
+    v.rounded = true;
+    v.dt = std::min(d, 0.5 * std::min(v.l0, v.l1));
+    // r = d' tan(alpha/2) with alpha = pi - theta, i.e. d' / tan(theta/2) = d' (1 + cos) / sin.
+    v.r = v.dt * (1.0 + cos_t) / sin_t;
+    // Centre: from the tangent point on the outgoing edge, r inwards.
+    v.cx = v.x + v.dt * t1x - v.r * v.n1x;
+    v.cy = v.y + v.dt * t1y - v.r * v.n1y;
+  }
+  return v;
+}
+
+namespace {
+
+// Flat part of edge k (reduced) between vertices with roundings v0 (start) and v1 (end).
+void consider_segment(const Vertex& v0, const Vertex& v1, Index k, double px, double py, double max_dist,
+                      Closest& best) {
+  const double ex = v1.x - v0.x, ey = v1.y - v0.y;
+  const double len = std::sqrt(ex * ex + ey * ey);
+  if (!(len > 0)) return;
+  const double tx = ex / len, ty = ey / len;
+  const double s = (px - v0.x) * tx + (py - v0.y) * ty;
+  const double s0 = v0.rounded ? v0.dt : 0.0;
+  const double s1 = len - (v1.rounded ? v1.dt : 0.0);
+  const double tol = kRegionTol * len;
+  if (s < s0 - tol || s > s1 + tol) return;
+  Closest c;
+  c.kind = Feature::Segment;
+  c.k = k;
+  c.nx = ty;
+  c.ny = -tx;
+  c.gap = (px - v0.x) * c.nx + (py - v0.y) * c.ny;
+  c.dist = std::abs(c.gap);
+  offer(best, c, max_dist);
+}
+
+inline Index reduce(Index k, Index n) { return ((k % n) + n) % n; }
+
+}  // namespace
+
+void consider_edge(const Model& m, Index b, Index k, double px, double py, double d, double max_dist,
+                   Closest& best) {
+  const Index n = m.blocks.ring_size(b);
+  k = reduce(k, n);
+  const Vertex v0 = vertex_rounding(m, b, k, d);
+  const Vertex v1 = vertex_rounding(m, b, k + 1, d);
+  consider_segment(v0, v1, k, px, py, max_dist, best);
+  consider_vertex(v0, k, px, py, max_dist, best);
+  consider_vertex(v1, reduce(k + 1, n), px, py, max_dist, best);
+}
+
+namespace {
+
+// Edges k0 .. k0+count-1 of block b with each vertex rounded once (per-step update).
+void consider_window(const Model& m, Index b, Index k0, Index count, double px, double py, double d,
+                     Closest& best) {
+  constexpr Index kMax = 8;
+  const double inf = std::numeric_limits<double>::infinity();
+  const Index n = m.blocks.ring_size(b);
+  Vertex v[kMax + 1];
+  count = std::min(count, kMax);
+  for (Index i = 0; i <= count; ++i) v[i] = vertex_rounding(m, b, k0 + i, d);
+  for (Index i = 0; i < count; ++i) consider_segment(v[i], v[i + 1], reduce(k0 + i, n), px, py, inf, best);
+  for (Index i = 0; i <= count; ++i) consider_vertex(v[i], reduce(k0 + i, n), px, py, inf, best);
+}
+
+}  // namespace
+
+Geometry contact_geometry(const Model& m, Index a, Index ka, Index b, const Closest& c, double d) {
+  Geometry g;
+  g.nx = c.nx;
+  g.ny = c.ny;
+  g.gap = c.gap;
+  const Index corner = ring_at(m, a, ka);
+  const double px = m.gp.x[corner], py = m.gp.y[corner];
+  if (c.kind == Feature::Arc) {
+    const Vertex va = vertex_rounding(m, a, ka, d);
+    if (va.rounded) {
+      // Corner-corner: both corners rounded, normal along the line of the arc centres.
+      g.type = ContactType::CornerCorner;
+      g.e0 = g.e1 = ring_at(m, b, c.k);
+      g.xi = 0.0;
+      const double dx = va.cx - c.cx, dy = va.cy - c.cy;
+      const double dc = std::sqrt(dx * dx + dy * dy);
+      g.gap = dc - va.r - c.r;
+      if (dc > 1e-14 * (va.r + c.r + std::abs(dx) + std::abs(dy))) {
+        g.nx = dx / dc;
+        g.ny = dy / dc;
+      }
+      return g;
+    }
+  }
+  // Corner-edge: pick the facing edge of B.
+  Index edge = c.k;
+  if (c.kind != Feature::Segment) {
+    // Near a vertex: the adjacent edge the corner lies more along.
+    const Vertex vb = vertex_rounding(m, b, c.k, d);
+    const double wx = px - vb.x, wy = py - vb.y;
+    const double along_prev = wx * vb.n0x + wy * vb.n0y;
+    const double along_next = wx * vb.n1x + wy * vb.n1y;
+    edge = along_next >= along_prev ? c.k : c.k - 1;
+  }
+  const Index n = m.blocks.ring_size(b);
+  edge = ((edge % n) + n) % n;
+  g.type = ContactType::CornerEdge;
+  g.e0 = ring_at(m, b, edge);
+  g.e1 = ring_at(m, b, edge + 1);
+  const double ex = m.gp.x[g.e1] - m.gp.x[g.e0], ey = m.gp.y[g.e1] - m.gp.y[g.e0];
+  const double l2 = ex * ex + ey * ey;
+  double xi = l2 > 0 ? ((px - m.gp.x[g.e0]) * ex + (py - m.gp.y[g.e0]) * ey) / l2 : 0.0;
+  g.xi = std::clamp(xi, 0.0, 1.0);
+  return g;
+}
+
+}  // namespace archdem::contact
+
+namespace archdem {
+
+void update_contact_geometry(Model& m) {
+  using namespace contact;
+  Contacts& c = m.contacts;
+  if (c.size() == 0) return;
+  if (m.blocks.ring_pos.size() != m.gp.size())
+    throw RunError("update_contact_geometry: block ring index not built (call detect_contacts first)");
+  const double d = m.rounding;
+  const double inf = std::numeric_limits<double>::infinity();
+  for (std::size_t i = 0; i < c.size(); ++i) {
+    const Index a = c.block_a[i], b = c.block_b[i];
+    const Index ka = m.blocks.ring_pos[c.corner[i]] - m.blocks.ring_offset[a];
+    const Index kb = m.blocks.ring_pos[c.e0[i]] - m.blocks.ring_offset[b];
+    const double px = m.gp.x[c.corner[i]], py = m.gp.y[c.corner[i]];
+    const Index n = m.blocks.ring_size(b);
+    Closest best;
+    // Blocks move little per step: the closest feature stays on the current edge or a neighbour.
+    if (n <= 5) {
+      for (Index k = 0; k < n; ++k) consider_edge(m, b, k, px, py, d, inf, best);
+    } else {
+      consider_window(m, b, kb - 2, 5, px, py, d, best);
+      if (best.kind == Feature::None)  // deep overlap or a jump: search the whole ring
+        for (Index k = 0; k < n; ++k) consider_edge(m, b, k, px, py, d, inf, best);
+    }
+    if (best.kind == Feature::None) continue;  // no region contains the point: keep the last geometry
+    const Geometry g = contact_geometry(m, a, ka, b, best, d);
+    c.type[i] = g.type;
+    c.e0[i] = g.e0;
+    c.e1[i] = g.e1;
+    c.xi[i] = g.xi;
+    c.nx[i] = g.nx;
+    c.ny[i] = g.ny;
+    c.gap[i] = g.gap;
+  }
+}
+
+}  // namespace archdem
