@@ -41,9 +41,10 @@ void copy_contact(const Contacts& from, std::size_t i, Contacts& to, std::size_t
   to.us[k] = from.us[i];
   to.state[k] = from.state[i];
   to.failed[k] = from.failed[i];
+  to.dilation[k] = from.dilation[i];
 }
 
-constexpr int kContactFields = 18;
+constexpr int kContactFields = 19;
 
 }  // namespace
 
@@ -416,7 +417,7 @@ bool Decomposition::before_detect(Model& m, std::span<std::vector<double>* const
                            static_cast<double>(m.blocks.gid[c.block_b[i]]), static_cast<double>(c.type[i]), c.xi[i],
                            c.nx[i], c.ny[i], c.gap[i], c.gap_ref[i], c.length[i], static_cast<double>(c.joint[i]),
                            c.fn[i], c.fs[i], c.us[i], static_cast<double>(c.state[i]),
-                           static_cast<double>(c.failed[i])});
+                           static_cast<double>(c.failed[i]), c.dilation[i]});
   }
   all = comm_.allgatherv(std::span<const double>(buf));
   const std::size_t nc = all.size() / kContactFields;
@@ -442,6 +443,7 @@ bool Decomposition::before_detect(Model& m, std::span<std::vector<double>* const
     carry.fn[k] = r[13]; carry.fs[k] = r[14]; carry.us[k] = r[15];
     carry.state[k] = static_cast<std::uint8_t>(r[16]);
     carry.failed[k] = static_cast<std::uint8_t>(r[17]);
+    carry.dilation[k] = r[18];
   }
   (void)me;
   build_local(carry);

@@ -12,7 +12,7 @@ foreach(np 1 2 3)
   foreach(part metis blocks)
     set(extra "")
     if(part STREQUAL "blocks" AND NOT np EQUAL 1)
-      set(extra --expect-cross-contact)
+      set(extra --hold-margin 0.2 --expect-rebuild --expect-cross-contact)
     endif()
     add_test(NAME mpi.run_${part}_np${np}
              COMMAND ${MPIEXEC_EXECUTABLE} -n ${np} --oversubscribe $<TARGET_FILE:archdem_mpi_run>
