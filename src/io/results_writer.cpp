@@ -8,6 +8,8 @@
 #include <hdf5.h>
 #include <mpi.h>
 
+#include <cstdio>
+#include <fstream>
 #include <stdexcept>
 
 namespace archdem {
@@ -84,6 +86,19 @@ void write_by_id(hid_t file, const std::string& path, hid_t type, std::size_t n,
   if (H5Dwrite(dset.id, type, mspace.id, fspace.id, dxpl.id, values) < 0) throw RunError("HDF5: cannot write " + path);
 }
 
+// Rows `gid` of a rows x cols table (runs of consecutive rows as hyperslabs).
+void select_rows(hid_t space, const std::vector<GlobalId>& gid, hsize_t cols) {
+  H5Sselect_none(space);
+  std::size_t k = 0;
+  while (k < gid.size()) {
+    std::size_t e = k + 1;
+    while (e < gid.size() && gid[e] == gid[e - 1] + 1) ++e;
+    const hsize_t start[2] = {static_cast<hsize_t>(gid[k]), 0}, count[2] = {e - k, cols};
+    H5Sselect_hyperslab(space, H5S_SELECT_OR, start, nullptr, count, nullptr);
+    k = e;
+  }
+}
+
 std::vector<double> read_by_id(hid_t file, const std::string& path, const std::vector<GlobalId>& gid) {
   H5 dset{checked(H5Dopen2(file, path.c_str(), H5P_DEFAULT), "open " + path), H5Dclose};
   H5 fspace{H5Dget_space(dset.id), H5Sclose};
@@ -149,6 +164,24 @@ void ResultsWriter::write_field(const std::string& path, std::size_t n, const st
   write_by_id(file_, path, H5T_NATIVE_UINT8, n, gid, v.data());
 }
 
+void ResultsWriter::write_table(const std::string& path, std::size_t rows, std::size_t cols,
+                                const std::vector<GlobalId>& gid, const std::vector<std::int64_t>& v) {
+  if (v.size() != gid.size() * cols) throw std::invalid_argument("write_table: ids and values differ in size");
+  const hsize_t d[2] = {rows, cols};
+  H5 space{H5Screate_simple(2, d, nullptr), H5Sclose};
+  H5 lcpl{link_props(), H5Pclose};
+  H5 dset{checked(H5Dcreate2(file_, path.c_str(), H5T_NATIVE_INT64, space.id, lcpl.id, H5P_DEFAULT, H5P_DEFAULT),
+                  "create " + path),
+          H5Dclose};
+  H5 fspace{H5Dget_space(dset.id), H5Sclose};
+  select_rows(fspace.id, gid, cols);
+  H5 mspace{memory_space(v.size()), H5Sclose};
+  H5 dxpl{H5Pcreate(H5P_DATASET_XFER), H5Pclose};
+  H5Pset_dxpl_mpio(dxpl.id, H5FD_MPIO_COLLECTIVE);
+  if (H5Dwrite(dset.id, H5T_NATIVE_INT64, mspace.id, fspace.id, dxpl.id, v.data()) < 0)
+    throw RunError("HDF5: cannot write " + path);
+}
+
 std::vector<double> ResultsWriter::read_field(const std::string& path, const std::vector<GlobalId>& gid) {
   return read_by_id(file_, path, gid);
 }
@@ -177,6 +210,45 @@ void ResultsWriter::set_attribute(const std::string& object, const std::string& 
   H5 space{H5Screate(H5S_SCALAR), H5Sclose};
   H5 a{H5Acreate2(obj.id, name.c_str(), type.id, space.id, H5P_DEFAULT, H5P_DEFAULT), H5Aclose};
   H5Awrite(a.id, type.id, value.c_str());
+}
+
+void write_xdmf(const std::string& path, const std::string& h5, std::size_t ngp, std::size_t nz,
+                const std::vector<std::string>& groups, const std::vector<double>& times) {
+  std::ofstream f(path + ".tmp");
+  auto item = [&](const std::string& ds, std::size_t n, const char* type = "Float", int prec = 8) {
+    f << "        <DataItem Dimensions=\"" << n << "\" NumberType=\"" << type << "\" Precision=\"" << prec
+      << "\" Format=\"HDF\">" << h5 << ":" << ds << "</DataItem>\n";
+  };
+  f << "<?xml version=\"1.0\" ?>\n<Xdmf Version=\"3.0\">\n  <Domain>\n"
+    << "    <Grid Name=\"run\" GridType=\"Collection\" CollectionType=\"Temporal\">\n";
+  for (std::size_t k = 0; k < groups.size(); ++k) {
+    const std::string& g = groups[k];
+    f << "    <Grid Name=\"" << g.substr(g.find_last_of('/') + 1) << "\" GridType=\"Uniform\">\n";
+    f << "      <Time Value=\"" << (k < times.size() ? times[k] : static_cast<double>(k)) << "\"/>\n";
+    f << "      <Topology TopologyType=\"Triangle\" NumberOfElements=\"" << nz << "\">\n"
+      << "        <DataItem Dimensions=\"" << nz << " 3\" NumberType=\"Int\" Precision=\"8\" Format=\"HDF\">" << h5
+      << ":/mesh/zones</DataItem>\n      </Topology>\n";
+    f << "      <Geometry GeometryType=\"X_Y\">\n";
+    item(g + "/gridpoints/x", ngp);
+    item(g + "/gridpoints/y", ngp);
+    f << "      </Geometry>\n";
+    for (const char* a : {"ux", "uy", "vx", "vy"}) {
+      f << "      <Attribute Name=\"" << a << "\" AttributeType=\"Scalar\" Center=\"Node\">\n";
+      item(g + "/gridpoints/" + a, ngp);
+      f << "      </Attribute>\n";
+    }
+    for (const char* a : {"sxx", "syy", "sxy", "szz"}) {
+      f << "      <Attribute Name=\"" << a << "\" AttributeType=\"Scalar\" Center=\"Cell\">\n";
+      item(g + "/zones/" + a, nz);
+      f << "      </Attribute>\n";
+    }
+    f << "      <Attribute Name=\"state\" AttributeType=\"Scalar\" Center=\"Cell\">\n";
+    item(g + "/zones/state", nz, "UChar", 1);
+    f << "      </Attribute>\n    </Grid>\n";
+  }
+  f << "    </Grid>\n  </Domain>\n</Xdmf>\n";
+  f.close();
+  if (!f || std::rename((path + ".tmp").c_str(), path.c_str()) != 0) throw RunError("cannot write '" + path + "'");
 }
 
 std::vector<double> read_field_collective(const std::string& file, const std::string& path,

@@ -26,6 +26,10 @@ class ResultsWriter {
                    const std::vector<double>& values);
   void write_field(const std::string& path, std::size_t global_size, const std::vector<GlobalId>& gid,
                    const std::vector<std::uint8_t>& values);
+  // Table `path` of global_rows x cols integers; this rank supplies the rows `gid` (ascending),
+  // row-major in `values` (mesh connectivity for XDMF).
+  void write_table(const std::string& path, std::size_t global_rows, std::size_t cols,
+                   const std::vector<GlobalId>& gid, const std::vector<std::int64_t>& values);
   // Reads back the values of dataset `path` at ascending global ids `gid` (collective).
   std::vector<double> read_field(const std::string& path, const std::vector<GlobalId>& gid);
   // Numeric and text attributes on a group or dataset (created when missing).
@@ -36,6 +40,12 @@ class ResultsWriter {
  private:
   std::int64_t file_ = -1;  // hid_t
 };
+
+// results.xdmf beside results.h5 (named `h5_name` relative to it): the zone mesh /mesh/zones on the
+// gridpoints of each field group (positions x, y of that group), with the gridpoint and zone fields
+// as attributes, one time step per group. Written by the calling rank alone (rank 0).
+void write_xdmf(const std::string& path, const std::string& h5_name, std::size_t gridpoints, std::size_t zones,
+                const std::vector<std::string>& groups, const std::vector<double>& times);
 
 // Opens an existing results file for collective reading (tests, restart tools).
 std::vector<double> read_field_collective(const std::string& file, const std::string& path,

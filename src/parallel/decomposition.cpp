@@ -119,11 +119,11 @@ Decomposition::Decomposition(const CaseSpec& global, MpiCommunicator& comm, std:
 
   build_local(Contacts{});
 
-  if (log) {
+  {  // collective on every rank, printed where a log is given
     double counts[3] = {static_cast<double>(local_.model.zones.size()), static_cast<double>(halo_.ghosts()),
                         static_cast<double>(local_.model.blocks.size())};
     comm_.max(counts);
-    if (comm_.rank() == 0)
+    if (log && comm_.rank() == 0)
       *log << "partition: " << np << " rank(s), " << g.zones.size() << " zones, " << g.gp.size()
            << " gridpoints, edge cut " << part_.edge_cut << ", load imbalance " << part_.imbalance
            << "; per rank at most " << counts[0] << " zones (owned + ghost), " << counts[1] << " ghost gridpoints, "

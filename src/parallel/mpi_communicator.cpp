@@ -38,6 +38,11 @@ void MpiCommunicator::min(std::span<double> v) {
 void MpiCommunicator::sum(std::span<std::int64_t> v) {
   if (!v.empty()) MPI_Allreduce(MPI_IN_PLACE, v.data(), static_cast<int>(v.size()), MPI_INT64_T, MPI_SUM, MPI_COMM_WORLD);
 }
+void MpiCommunicator::abort(int code) {
+  MPI_Abort(MPI_COMM_WORLD, code);
+  std::abort();
+}
+
 void MpiCommunicator::barrier() { MPI_Barrier(MPI_COMM_WORLD); }
 bool MpiCommunicator::any(bool flag) {
   int f = flag ? 1 : 0;

@@ -39,6 +39,8 @@ class MpiCommunicator final : public Communicator {
   void broadcast(std::span<std::int32_t> v);
   // Personalised all-to-all of int64 lists: out[q] is what rank q sent to this rank.
   std::vector<std::vector<std::int64_t>> alltoallv(const std::vector<std::vector<std::int64_t>>& to);
+  // Ends every rank (MPI_Abort): for an error on one rank while the others may wait in a collective.
+  [[noreturn]] void abort(int code);
 
  private:
   int rank_ = 0, size_ = 1;

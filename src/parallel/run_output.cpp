@@ -27,6 +27,26 @@ RunCounts count_run(const Decomposition& d, MpiCommunicator& comm) {
   return {n[0], n[1], n[2], umax};
 }
 
+void write_mesh(ResultsWriter& w, Decomposition& d) {
+  const Model& m = d.local().model;
+  std::vector<GlobalId> gid;
+  std::vector<std::int64_t> conn;
+  for (Index e : d.reported_zones()) {
+    gid.push_back(m.zones.gid[e]);
+    for (Index g : m.zones.gp[e]) conn.push_back(m.gp.gid[g]);
+  }
+  w.write_table("/mesh/zones", d.global_zones(), 3, gid, conn);
+  gid.clear();
+  std::vector<double> x0, y0;
+  for (Index i : d.reported_gridpoints()) {
+    gid.push_back(m.gp.gid[i]);
+    x0.push_back(m.gp.x0[i]);
+    y0.push_back(m.gp.y0[i]);
+  }
+  w.write_field("/mesh/x0", d.global_gridpoints(), gid, x0);
+  w.write_field("/mesh/y0", d.global_gridpoints(), gid, y0);
+}
+
 void write_fields(ResultsWriter& w, Decomposition& d, MpiCommunicator& comm, const std::string& group,
                   const Solver& s) {
   const Model& m = d.local().model;

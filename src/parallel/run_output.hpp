@@ -19,6 +19,9 @@ struct RunCounts {
 
 RunCounts count_run(const Decomposition& d, MpiCommunicator& comm);
 
+// /mesh/zones (zones x 3 gridpoint gids), /mesh/x0, /mesh/y0 (reference positions), by gid.
+void write_mesh(ResultsWriter& w, Decomposition& d);
+
 // Writes, under `group`: gridpoints/{x,y,ux,uy,vx,vy} and zones/{sxx,syy,sxy,szz,state} by gid, and
 // contacts/{corner,block_b,fn,fs,us,gap,nx,ny,state} in global key order (corner gid, block_b gid);
 // attributes step and time.

@@ -1,0 +1,86 @@
+#include "io/summary.hpp"
+
+#include <cmath>
+#include <cstdio>
+#include <fstream>
+#include <sstream>
+
+#include "archdem/types.hpp"
+
+namespace archdem {
+
+namespace {
+std::string quoted(const std::string& s) {
+  std::string o = "\"";
+  for (char c : s) {
+    if (c == '"' || c == '\\') o += '\\', o += c;
+    else if (c == '\n') o += "\\n";
+    else if (static_cast<unsigned char>(c) < 0x20) o += ' ';
+    else o += c;
+  }
+  return o + "\"";
+}
+std::string number(double v) {
+  if (!std::isfinite(v)) return "null";
+  char b[64];
+  std::snprintf(b, sizeof b, "%.17g", v);
+  return b;
+}
+template <class T>
+std::string optional_number(const std::optional<T>& v) {
+  if (!v) return "null";
+  if constexpr (std::is_integral_v<T>) return std::to_string(*v);
+  else return number(*v);
+}
+}  // namespace
+
+std::string summary_json(const RunSummary& s) {
+  std::ostringstream o;
+  o << "{\n";
+  o << "  \"case\": " << quoted(s.case_name) << ",\n";
+  o << "  \"ranks\": " << s.ranks << ",\n";
+  o << "  \"steps\": " << s.steps << ",\n";
+  o << "  \"wall_time_s\": " << number(s.wall_time_s) << ",\n";
+  o << "  \"status\": " << quoted(s.status) << ",\n";
+  o << "  \"stages\": [";
+  for (std::size_t k = 0; k < s.stages.size(); ++k) {
+    const auto& g = s.stages[k];
+    o << (k ? ",\n" : "\n") << "    {\"name\": " << quoted(g.name) << ", \"steps\": " << g.steps
+      << ", \"equilibrium_reached\": " << (g.equilibrium_reached ? "true" : "false")
+      << ", \"final_ratio\": " << number(g.final_ratio) << ", \"stop_reason\": " << quoted(g.stop_reason) << "}";
+  }
+  o << (s.stages.empty() ? "],\n" : "\n  ],\n");
+  o << "  \"peak_load_kN\": " << optional_number(s.peak_load_kN) << ",\n";
+  o << "  \"displacement_at_peak_mm\": " << optional_number(s.displacement_at_peak_mm) << ",\n";
+  o << "  \"max_displacement_mm\": " << optional_number(s.max_displacement_mm) << ",\n";
+  o << "  \"hinges\": [";
+  for (std::size_t k = 0; k < s.hinges.size(); ++k)
+    o << (k ? ", " : "") << "{\"joint\": " << quoted(s.hinges[k].joint) << ", \"x_m\": " << number(s.hinges[k].x_m)
+      << ", \"face\": " << quoted(s.hinges[k].face) << "}";
+  o << "],\n";
+  o << "  \"cracked_contacts\": " << optional_number(s.cracked_contacts) << ",\n";
+  o << "  \"slipped_contacts\": " << optional_number(s.slipped_contacts) << ",\n";
+  o << "  \"gridpoints\": " << s.gridpoints << ",\n";
+  o << "  \"zones\": " << s.zones << ",\n";
+  o << "  \"contacts\": " << s.contacts << ",\n";
+  o << "  \"remaps\": " << s.remaps << ",\n";
+  o << "  \"rebuilds\": " << s.rebuilds << ",\n";
+  o << "  \"partition\": {\"edge_cut\": " << s.edge_cut << ", \"load_imbalance\": " << number(s.imbalance) << "},\n";
+  o << "  \"phase_seconds\": {";
+  for (std::size_t k = 0; k < s.phase_seconds.size(); ++k)
+    o << (k ? ", " : "") << quoted(s.phase_seconds[k].first) << ": " << number(s.phase_seconds[k].second);
+  o << "}\n}\n";
+  return o.str();
+}
+
+void write_summary(const RunSummary& s, const std::string& path) {
+  const std::string tmp = path + ".tmp";
+  {
+    std::ofstream f(tmp);
+    f << summary_json(s);
+    if (!f) throw RunError("cannot write '" + tmp + "'");
+  }
+  if (std::rename(tmp.c_str(), path.c_str()) != 0) throw RunError("cannot rename '" + tmp + "' to '" + path + "'");
+}
+
+}  // namespace archdem
