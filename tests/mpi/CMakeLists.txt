@@ -34,3 +34,39 @@ endforeach()
 add_test(NAME mpi.bitwise_blocks_np1_vs_metis_np1 COMMAND ${H5DIFF} ${out}/run_metis_np1.h5 ${out}/run_blocks_np1.h5)
 set_tests_properties(mpi.bitwise_blocks_np1_vs_metis_np1 PROPERTIES LABELS mpi
                      FIXTURES_REQUIRED "mpi_metis_np1;mpi_blocks_np1")
+
+# The serial solver without hooks gives the same histories as the decomposed runs.
+add_test(NAME mpi.run_serial_solver COMMAND $<TARGET_FILE:archdem_mpi_run> ${out}/run_serial.h5 --serial)
+set_tests_properties(mpi.run_serial_solver PROPERTIES LABELS mpi ENVIRONMENT "${MPI_TEST_ENV}"
+                     FIXTURES_SETUP mpi_serial)
+foreach(np 1 3)
+  add_test(NAME mpi.bitwise_serial_vs_metis_np${np}
+           COMMAND ${H5DIFF} ${out}/run_serial.h5 ${out}/run_metis_np${np}.h5 /histories /histories)
+  set_tests_properties(mpi.bitwise_serial_vs_metis_np${np} PROPERTIES LABELS mpi
+                       FIXTURES_REQUIRED "mpi_serial;mpi_metis_np${np}")
+endforeach()
+
+# End to end: archdem-build a Prestwood case, run archdem-mpi on 1, 2, 3 ranks, compare results.h5.
+add_test(NAME mpi.app_build_case
+         COMMAND $<TARGET_FILE:archdem-build> ${PROJECT_SOURCE_DIR}/cases/prestwood/prestwood-default.toml
+                 -o ${out}/app_case.h5)
+set_tests_properties(mpi.app_build_case PROPERTIES LABELS mpi FIXTURES_SETUP mpi_app_case)
+foreach(np 1 2 3)
+  add_test(NAME mpi.app_run_np${np}
+           COMMAND ${MPIEXEC_EXECUTABLE} -n ${np} --oversubscribe $<TARGET_FILE:archdem-mpi> ${out}/app_case.h5
+                   -o ${out}/app_np${np} --max-steps 600)
+  set_tests_properties(mpi.app_run_np${np} PROPERTIES LABELS mpi ENVIRONMENT "${MPI_TEST_ENV}"
+                       FIXTURES_REQUIRED mpi_app_case FIXTURES_SETUP mpi_app_np${np} TIMEOUT 600 PROCESSORS ${np})
+endforeach()
+foreach(np 2 3)
+  add_test(NAME mpi.app_bitwise_np${np}_vs_np1
+           COMMAND ${H5DIFF} ${out}/app_np1/results.h5 ${out}/app_np${np}/results.h5)
+  set_tests_properties(mpi.app_bitwise_np${np}_vs_np1 PROPERTIES LABELS mpi
+                       FIXTURES_REQUIRED "mpi_app_np1;mpi_app_np${np}")
+endforeach()
+# A missing case file fails on every rank with a message, no hang.
+add_test(NAME mpi.app_bad_case_np2
+         COMMAND ${MPIEXEC_EXECUTABLE} -n 2 --oversubscribe $<TARGET_FILE:archdem-mpi> ${out}/no_such_case.h5
+                 -o ${out}/app_bad)
+set_tests_properties(mpi.app_bad_case_np2 PROPERTIES LABELS mpi ENVIRONMENT "${MPI_TEST_ENV}" WILL_FAIL TRUE
+                     TIMEOUT 60)

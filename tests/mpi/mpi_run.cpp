@@ -29,7 +29,7 @@ int main(int argc, char** argv) {
   MpiSession session(&argc, &argv);
   MpiCommunicator comm;
   std::string out = "mpi_run.h5", partition = "metis";
-  bool expect_cross = false, expect_rebuild = false;
+  bool expect_cross = false, expect_rebuild = false, serial = false;
   std::int64_t settle = 1500, load = 400;
   double hold_margin = -1;
   for (int i = 1; i < argc; ++i) {
@@ -37,6 +37,7 @@ int main(int argc, char** argv) {
     if (a == "--partition" && i + 1 < argc) partition = argv[++i];
     else if (a == "--expect-cross-contact") expect_cross = true;
     else if (a == "--expect-rebuild") expect_rebuild = true;
+    else if (a == "--serial") serial = true;
     else if (a == "--hold-margin" && i + 1 < argc) hold_margin = std::atof(argv[++i]);
     else if (a == "--settle" && i + 1 < argc) settle = std::atoll(argv[++i]);
     else if (a == "--load" && i + 1 < argc) load = std::atoll(argv[++i]);
@@ -44,6 +45,16 @@ int main(int argc, char** argv) {
   }
   try {
     const CaseSpec global = testing::stacked_blocks_case(settle, load);
+    if (serial) {
+      // The plain serial solver (no hooks, no decomposition): its histories must equal the MPI runs'.
+      CaseSpec c = global;
+      SerialCommunicator sc;
+      Solver s(c, sc);
+      for (const StageSpec& st : c.stages) s.run_stage(st);
+      ResultsWriter w(out);
+      w.write_histories(s.histories());
+      return 0;
+    }
     DecompositionOptions opt;
     if (hold_margin >= 0) opt.hold_margin = hold_margin;
     if (partition == "blocks") {
