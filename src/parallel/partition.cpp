@@ -17,6 +17,10 @@ std::vector<int> gridpoint_owners(const Model& m, const std::vector<int>& zone_p
   return owner;
 }
 
+// A contact step (geometry update + law) costs about four zone steps: measured on the Prestwood
+// default case, 7.1 s for 512 contacts against 4.0 s for 1103 zones over 40000 steps.
+constexpr idx_t kContactWeight = 4;
+
 Partition partition_model(const Model& m, int parts) {
   Partition p;
   p.parts = parts;
@@ -45,7 +49,7 @@ Partition partition_model(const Model& m, int parts) {
   for (std::size_t k = 0; k < c.size(); ++k) {
     const idx_t za = first_zone[c.corner[k]];
     if (za < 0) continue;
-    weight[za] += 1;
+    weight[za] += kContactWeight;
     for (Index e : {c.e0[k], c.e1[k]}) {
       const idx_t zb = first_zone[e];
       if (zb < 0 || zb == za) continue;

@@ -15,7 +15,7 @@ struct Partition {
   double imbalance = 1.0;      // largest part weight / mean part weight
 };
 
-// Vertices are zones (weight 1 plus the contacts whose corner the zone holds: contact work), edges join
+// Vertices are zones (weight 1 plus 4 per contact whose corner has this as its first zone: contact work), edges join
 // zones sharing a gridpoint and zones joined through a contact of m.contacts (call after the initial
 // detection). Deterministic (fixed METIS seed). parts == 1 makes no METIS call.
 Partition partition_model(const Model& m, int parts);
