@@ -43,15 +43,31 @@ struct SolverHooks {
   std::function<bool(Model&, std::span<std::vector<double>* const> gp_arrays)> before_detect;
 };
 
+// What a run needs, besides the model, to continue exactly where it was (checkpoint / restart).
+// Per-gridpoint and per-block arrays follow the (local) model's order.
+struct SolverState {
+  std::int64_t step = 0, remaps = 0;
+  double time = 0, dt = 0, alpha = 0, ratio = 1, ke = 0, peak_load = 0, disp_at_peak = 0;
+  std::vector<double> gravity_mass, inertial_mass, fx_prev, fy_prev;  // per gridpoint
+  std::vector<double> uacc;                                            // per block
+  std::vector<History> histories;
+};
+
 class Solver {
  public:
   Solver(CaseSpec& c, Communicator& comm, SolverHooks hooks = {});
+  // Restart: the model (with its contacts) and `state` continue a run; no initialisation, no
+  // detection (after_detect is called to let a parallel run filter the contacts).
+  Solver(CaseSpec& c, Communicator& comm, SolverHooks hooks, const SolverState& state);
+  SolverState state() const;
 
   // Masses, initial contact detection, time step. Called by the constructor.
   void initialise();
   // One explicit step. When `measure` is set, the unbalanced-force ratio of this step is computed.
   void step(bool measure);
-  StageResult run_stage(const StageSpec& s, std::int64_t step_budget = -1);
+  // Runs stage steps first_step, first_step + 1, ... (first_step > 1 resumes an interrupted stage:
+  // no stage set-up); at most step_budget of them when >= 0.
+  StageResult run_stage(const StageSpec& s, std::int64_t step_budget = -1, std::int64_t first_step = 1);
   std::vector<StageResult> run_all(std::int64_t max_steps = -1);
 
   double dt() const { return dt_; }
@@ -69,6 +85,10 @@ class Solver {
   double peak_load() const { return peak_load_; }
   double displacement_at_peak() const { return disp_at_peak_; }
   std::function<void(const StageSpec&, const Solver&)> progress;  // called at every ratio check
+  // Called (on every rank) after the stop criteria of every ratio check at stage step k with
+  // k % ratio_interval == 0 that did not end the stage; returning true interrupts the stage at once
+  // (stop_reason "interrupted", no end-of-stage actions). Checkpoints are taken here.
+  std::function<bool(const StageSpec&, std::int64_t k)> at_check;
 
  private:
   void compute_ratio_and_alpha(bool measure);

@@ -49,7 +49,7 @@ constexpr int kContactFields = 19;
 }  // namespace
 
 Decomposition::Decomposition(const CaseSpec& global, MpiCommunicator& comm, std::ostream* log,
-                             DecompositionOptions opt)
+                             DecompositionOptions opt, const Contacts* carry)
     : global_(global), comm_(comm), opt_(opt) {
   const Model& g = global_.model;
   for (std::size_t i = 0; i < g.gp.size(); ++i)
@@ -117,7 +117,7 @@ Decomposition::Decomposition(const CaseSpec& global, MpiCommunicator& comm, std:
     block_reporter_[b] = part_.gp_owner[g.blocks.ring_gp[g.blocks.ring_offset[b]]];
   }
 
-  build_local(Contacts{});
+  build_local(carry ? *carry : Contacts{});
 
   {  // collective on every rank, printed where a log is given
     double counts[3] = {static_cast<double>(local_.model.zones.size()), static_cast<double>(halo_.ghosts()),
@@ -368,13 +368,13 @@ bool Decomposition::held_set_sufficient() {
   return !comm_.any(!ok);
 }
 
-bool Decomposition::before_detect(Model& m, std::span<std::vector<double>* const> arrays) {
-  if (held_set_sufficient()) return false;
-  // Gather the whole state by gid from the reporting ranks, then build the local model anew.
-  const int me = comm_.rank();
+Decomposition::GlobalState Decomposition::gather(const Model& m,
+                                                 std::span<const std::vector<double>* const> arrays,
+                                                 std::span<const std::vector<double>* const> barrays) {
   Model& g = global_.model;
   const std::size_t na = arrays.size();
   const std::size_t gfields = 15 + na;
+  GlobalState out;
   std::vector<double> buf;
   for (std::size_t i = 0; i < m.gp.size(); ++i) {
     if (!owned_[i]) continue;
@@ -385,7 +385,7 @@ bool Decomposition::before_detect(Model& m, std::span<std::vector<double>* const
     for (std::size_t a = 0; a < na; ++a) buf.push_back((*arrays[a])[i]);
   }
   auto all = comm_.allgatherv(std::span<const double>(buf));
-  std::vector<std::vector<double>> garrays(na, std::vector<double>(g.gp.size(), 0.0));
+  out.gp_arrays.assign(na, std::vector<double>(g.gp.size(), 0.0));
   for (std::size_t k = 0; k + gfields <= all.size(); k += gfields) {
     const double* r = &all[k];
     const auto i = static_cast<std::size_t>(r[0]);
@@ -393,7 +393,7 @@ bool Decomposition::before_detect(Model& m, std::span<std::vector<double>* const
     g.gp.mass[i] = r[7]; g.gp.fx_load[i] = r[8]; g.gp.fy_load[i] = r[9];
     g.gp.fix[i] = static_cast<std::uint8_t>(r[10]);
     g.gp.vx_fix[i] = r[11]; g.gp.vy_fix[i] = r[12]; g.gp.rx[i] = r[13]; g.gp.ry[i] = r[14];
-    for (std::size_t a = 0; a < na; ++a) garrays[a][i] = r[15 + a];
+    for (std::size_t a = 0; a < na; ++a) out.gp_arrays[a][i] = r[15 + a];
   }
   buf.clear();
   for (Index e : reported_zones()) {
@@ -408,6 +408,18 @@ bool Decomposition::before_detect(Model& m, std::span<std::vector<double>* const
     g.zones.szz[e] = all[k + 4];
     g.zones.state[e] = static_cast<std::uint8_t>(all[k + 5]);
   }
+  // Block arrays, by the block's reporting rank (every holder has the same values).
+  const std::size_t nba = barrays.size();
+  buf.clear();
+  for (std::size_t b = 0; b < m.blocks.size(); ++b)
+    if (block_reporter_[m.blocks.gid[b]] == comm_.rank()) {
+      buf.push_back(static_cast<double>(m.blocks.gid[b]));
+      for (std::size_t a = 0; a < nba; ++a) buf.push_back((*barrays[a])[b]);
+    }
+  all = comm_.allgatherv(std::span<const double>(buf));
+  out.block_arrays.assign(nba, std::vector<double>(g.blocks.size(), 0.0));
+  for (std::size_t k = 0; k + 1 + nba <= all.size(); k += 1 + nba)
+    for (std::size_t a = 0; a < nba; ++a) out.block_arrays[a][static_cast<std::size_t>(all[k])] = all[k + 1 + a];
   // Contacts, by the owner of their corner, with global ids (= global indices).
   buf.clear();
   const Contacts& c = m.contacts;
@@ -427,7 +439,7 @@ bool Decomposition::before_detect(Model& m, std::span<std::vector<double>* const
     return std::tie(all[a * kContactFields], all[a * kContactFields + 4]) <
            std::tie(all[b * kContactFields], all[b * kContactFields + 4]);
   });
-  Contacts carry;
+  Contacts& carry = out.contacts;
   carry.resize(nc);
   for (std::size_t k = 0; k < nc; ++k) {
     const double* r = &all[order[k] * kContactFields];
@@ -445,14 +457,30 @@ bool Decomposition::before_detect(Model& m, std::span<std::vector<double>* const
     carry.failed[k] = static_cast<std::uint8_t>(r[17]);
     carry.dilation[k] = r[18];
   }
-  (void)me;
-  build_local(carry);
+  return out;
+}
+
+std::vector<double> Decomposition::gridpoint_array_to_local(const std::vector<double>& global) const {
   const Gridpoints& p = local_.model.gp;
-  for (std::size_t a = 0; a < na; ++a) {
-    std::vector<double>& v = *arrays[a];
-    v.assign(p.size(), 0.0);
-    for (std::size_t i = 0; i < p.size(); ++i) v[i] = garrays[a][static_cast<std::size_t>(p.gid[i])];
-  }
+  std::vector<double> v(p.size());
+  for (std::size_t i = 0; i < p.size(); ++i) v[i] = global.at(static_cast<std::size_t>(p.gid[i]));
+  return v;
+}
+
+std::vector<double> Decomposition::block_array_to_local(const std::vector<double>& global) const {
+  const Blocks& b = local_.model.blocks;
+  std::vector<double> v(b.size());
+  for (std::size_t i = 0; i < b.size(); ++i) v[i] = global.at(static_cast<std::size_t>(b.gid[i]));
+  return v;
+}
+
+bool Decomposition::before_detect(Model& m, std::span<std::vector<double>* const> arrays) {
+  if (held_set_sufficient()) return false;
+  // Gather the whole state by gid from the reporting ranks, then build the local model anew.
+  std::vector<const std::vector<double>*> in(arrays.begin(), arrays.end());
+  GlobalState g = gather(m, in, {});
+  build_local(g.contacts);
+  for (std::size_t a = 0; a < arrays.size(); ++a) *arrays[a] = gridpoint_array_to_local(g.gp_arrays[a]);
   ++rebuilds_;
   return true;
 }

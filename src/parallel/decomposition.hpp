@@ -29,8 +29,9 @@ class Decomposition {
  public:
   // Collective. Every rank passes the same global case (gid == index). Prints the partition quality on
   // rank 0 to `log` when not null.
+  // `carry`: contacts with their state (global indices, key order) to start from, for a restart.
   Decomposition(const CaseSpec& global, MpiCommunicator& comm, std::ostream* log = nullptr,
-                DecompositionOptions opt = {});
+                DecompositionOptions opt = {}, const Contacts* carry = nullptr);
   ~Decomposition();
 
   CaseSpec& local() { return local_; }
@@ -46,6 +47,19 @@ class Decomposition {
   std::size_t global_zones() const { return global_.model.zones.size(); }
   std::size_t ghosts() const { return halo_.ghosts(); }
   int rebuilds() const { return rebuilds_; }
+
+  // Collective: the whole current state by gid into global() (gridpoints, zones), the contacts with
+  // global indices in key order, and per-gridpoint / per-block local arrays as global arrays.
+  struct GlobalState {
+    Contacts contacts;
+    std::vector<std::vector<double>> gp_arrays, block_arrays;
+  };
+  GlobalState gather(const Model& m, std::span<const std::vector<double>* const> gp_arrays,
+                     std::span<const std::vector<double>* const> block_arrays);
+  const CaseSpec& global() const { return global_; }
+  // Global (by gid) to local arrays.
+  std::vector<double> gridpoint_array_to_local(const std::vector<double>& global) const;
+  std::vector<double> block_array_to_local(const std::vector<double>& global) const;
 
   // The hook bodies (public for tests).
   void halo_forward(Model& m) { halo_.forward(m); }

@@ -32,6 +32,52 @@ Solver::Solver(CaseSpec& c, Communicator& comm, SolverHooks hooks)
   initialise();
 }
 
+Solver::Solver(CaseSpec& c, Communicator& comm, SolverHooks hooks, const SolverState& st)
+    : c_(c), m_(c.model), comm_(comm), hooks_(std::move(hooks)) {
+  const std::size_t n = m_.gp.size();
+  if (st.gravity_mass.size() != n || st.inertial_mass.size() != n || st.fx_prev.size() != n ||
+      st.fy_prev.size() != n || st.uacc.size() != m_.blocks.size())
+    throw InputError("restart state does not match the model (" + std::to_string(n) + " gridpoints, " +
+                     std::to_string(m_.blocks.size()) + " blocks)");
+  gravity_mass_ = st.gravity_mass;
+  fx_prev_ = st.fx_prev;
+  fy_prev_ = st.fy_prev;
+  size_gridpoint_arrays();
+  inertial_mass_ = st.inertial_mass;
+  uacc_ = st.uacc;
+  step_ = st.step;
+  remaps_ = st.remaps;
+  time_ = st.time;
+  dt_ = st.dt;
+  alpha_ = st.alpha;
+  ratio_ = st.ratio;
+  ke_ = st.ke;
+  peak_load_ = st.peak_load;
+  disp_at_peak_ = st.disp_at_peak;
+  histories_ = st.histories;
+  if (hooks_.after_detect) hooks_.after_detect(m_);
+}
+
+SolverState Solver::state() const {
+  SolverState st;
+  st.step = step_;
+  st.remaps = remaps_;
+  st.time = time_;
+  st.dt = dt_;
+  st.alpha = alpha_;
+  st.ratio = ratio_;
+  st.ke = ke_;
+  st.peak_load = peak_load_;
+  st.disp_at_peak = disp_at_peak_;
+  st.gravity_mass = gravity_mass_;
+  st.inertial_mass = inertial_mass_;
+  st.fx_prev = fx_prev_;
+  st.fy_prev = fy_prev_;
+  st.uacc = uacc_;
+  st.histories = histories_;
+  return st;
+}
+
 void Solver::initialise() {
   const std::size_t n = m_.gp.size();
   gravity_mass_.assign(n, 0.0);
@@ -338,14 +384,20 @@ void Solver::record_histories() {
   }
 }
 
-StageResult Solver::run_stage(const StageSpec& s, std::int64_t budget) {
+StageResult Solver::run_stage(const StageSpec& s, std::int64_t budget, std::int64_t first_step) {
   StageResult r;
   r.name = s.name;
   Gridpoints& p = m_.gp;
   const GridpointGroup* load = nullptr;
+  const bool resume = first_step > 1;
+  first_step = std::max<std::int64_t>(1, first_step);
+  r.steps = first_step - 1;
+  r.final_ratio = ratio_;
   if (s.kind == StageKind::Loading) {
     load = c_.group(s.load_group);
     if (!load) throw InputError("stage '" + s.name + "': unknown load group '" + s.load_group + "'");
+  }
+  if (load && !resume) {
     for (Index i : load->gp) {
       p.fix[i] = kFixXY;
       p.vx_fix[i] = s.velocity_x;
@@ -356,15 +408,15 @@ StageResult Solver::run_stage(const StageSpec& s, std::int64_t budget) {
     peak_load_ = 0;
     disp_at_peak_ = 0;
   }
-  if (s.reset_displacements) {
+  if (s.reset_displacements && !resume) {
     std::fill(p.ux.begin(), p.ux.end(), 0.0);
     std::fill(p.uy.begin(), p.uy.end(), 0.0);
   }
-  const std::int64_t max_steps = budget >= 0 ? std::min(budget, s.max_steps) : s.max_steps;
+  const std::int64_t max_steps = budget >= 0 ? std::min(first_step - 1 + budget, s.max_steps) : s.max_steps;
   const std::int64_t check = std::max<std::int64_t>(1, c_.params.ratio_interval);
   const std::int64_t hist = std::max<std::int64_t>(1, c_.history_interval);
   r.stop_reason = "step limit";
-  for (std::int64_t k = 1; k <= max_steps; ++k) {
+  for (std::int64_t k = first_step; k <= max_steps; ++k) {
     const bool measure = (k % check == 0) || k == max_steps;
     step(measure);
     if (step_ % hist == 0) record_histories();
@@ -393,6 +445,10 @@ StageResult Solver::run_stage(const StageSpec& s, std::int64_t budget) {
     r.steps = k;
     r.final_ratio = ratio_;
     if (r.reached) break;
+    if (at_check && k % check == 0 && at_check(s, k)) {
+      r.stop_reason = "interrupted";
+      return r;
+    }
   }
   if (step_ % hist != 0) record_histories();
   if (load)
