@@ -1,6 +1,7 @@
 // archdem-mpi: runs a case file on any number of ranks. Thin main: decomposition in src/parallel,
 // the solver in src/solver, output in src/io (docs/parallel.md).
 #include <chrono>
+#include <csignal>
 #include <cstdio>
 #include <cstdlib>
 #include <exception>
@@ -10,6 +11,7 @@
 
 #include "archdem/case_file.hpp"
 #include "archdem/solver.hpp"
+#include "io/checkpoint.hpp"
 #include "io/results_writer.hpp"
 #include "io/summary.hpp"
 #include "parallel/decomposition.hpp"
@@ -31,11 +33,17 @@ void usage(std::FILE* out) {
       "options:\n"
       "  -o, --output DIR    output folder\n"
       "      --max-steps N   stop after N steps in total (the run then exits 0 if nothing failed)\n"
-      "      --restart FILE  continue from a checkpoint (not available in this version)\n"
+      "      --restart FILE  continue from a checkpoint of this case (on any number of ranks)\n"
+      "      --checkpoint FILE        checkpoint file (default OUTDIR/checkpoint.h5)\n"
+      "      --checkpoint-every N     write a checkpoint every N steps (default 100000, 0 = never);\n"
+      "                               SIGTERM / SIGINT always write one and stop the run\n"
       "  -h, --help          this help\n"
       "      --version       print the version\n",
       out);
 }
+
+volatile std::sig_atomic_t g_stop_signal = 0;
+extern "C" void on_stop_signal(int sig) { g_stop_signal = sig; }
 
 // Error on all ranks at once: rank 0 prints it (or the failing rank its own), every rank exits.
 struct Fail {
@@ -51,8 +59,8 @@ int main(int argc, char** argv) {
   const bool root = comm.rank() == 0;
   const auto t0 = std::chrono::steady_clock::now();
 
-  std::string case_path, outdir, restart;
-  std::int64_t max_steps = -1;
+  std::string case_path, outdir, restart, checkpoint_path;
+  std::int64_t max_steps = -1, checkpoint_every = 100000;
   try {
     for (int i = 1; i < argc; ++i) {
       const std::string a = argv[i];
@@ -75,6 +83,13 @@ int main(int argc, char** argv) {
         if (!end || *end || max_steps < 0) throw Fail{2, "--max-steps needs a number >= 0, got '" + v + "'"};
       } else if (a == "--restart") {
         restart = value();
+      } else if (a == "--checkpoint") {
+        checkpoint_path = value();
+      } else if (a == "--checkpoint-every") {
+        const std::string v = value();
+        char* end = nullptr;
+        checkpoint_every = std::strtoll(v.c_str(), &end, 10);
+        if (!end || *end || checkpoint_every < 0) throw Fail{2, "--checkpoint-every needs a number >= 0, got '" + v + "'"};
       } else if (!a.empty() && a[0] == '-') {
         throw Fail{2, "unknown option " + a};
       } else if (case_path.empty()) {
@@ -84,7 +99,6 @@ int main(int argc, char** argv) {
       }
     }
     if (case_path.empty()) throw Fail{2, "no case file given"};
-    if (!restart.empty()) throw Fail{2, "--restart: checkpoint/restart is not implemented in this version"};
   } catch (const Fail& f) {
     if (root) {
       std::fprintf(stderr, "archdem-mpi: error: %s\n", f.message.c_str());
@@ -96,6 +110,9 @@ int main(int argc, char** argv) {
     const std::filesystem::path p(case_path);
     outdir = (p.parent_path() / p.stem()).string();
   }
+  if (checkpoint_path.empty()) checkpoint_path = outdir + "/checkpoint.h5";
+  std::signal(SIGTERM, on_stop_signal);
+  std::signal(SIGINT, on_stop_signal);
 
   // Every collective phase ends with an agreement, so that a failure on one rank stops all of them.
   std::string error;
@@ -109,8 +126,15 @@ int main(int argc, char** argv) {
   };
 
   CaseSpec global;
+  Checkpoint restart_from;
   try {
     global = read_case(case_path);
+    if (!restart.empty()) {
+      restart_from = read_checkpoint(restart);
+      checkpoint_to_model(restart_from, global.model);
+      if (restart_from.stage_index < 0 || restart_from.stage_index > static_cast<std::int64_t>(global.stages.size()))
+        throw InputError("checkpoint '" + restart + "': stage index out of range for this case");
+    }
   } catch (const std::exception& e) {
     error = e.what();
   }
@@ -133,11 +157,70 @@ int main(int argc, char** argv) {
   sum.gridpoints = static_cast<std::int64_t>(global.model.gp.size());
   sum.zones = static_cast<std::int64_t>(global.model.zones.size());
   try {
-    Decomposition d(global, comm, root ? &std::cout : nullptr);
+    const bool restarting = !restart.empty();
+    Decomposition d(global, comm, root ? &std::cout : nullptr, {}, restarting ? &restart_from.contacts : nullptr);
     sum.edge_cut = d.partition().edge_cut;
     sum.imbalance = d.partition().imbalance;
-    Solver s(d.local(), comm, d.hooks());
+    auto make_solver = [&]() {
+      if (!restarting) return Solver(d.local(), comm, d.hooks());
+      SolverState ls = restart_from.solver;
+      ls.gravity_mass = d.gridpoint_array_to_local(restart_from.solver.gravity_mass);
+      ls.inertial_mass = d.gridpoint_array_to_local(restart_from.solver.inertial_mass);
+      ls.fx_prev = d.gridpoint_array_to_local(restart_from.solver.fx_prev);
+      ls.fy_prev = d.gridpoint_array_to_local(restart_from.solver.fy_prev);
+      ls.uacc = d.block_array_to_local(restart_from.solver.uacc);
+      return Solver(d.local(), comm, d.hooks(), ls);
+    };
+    Solver s = make_solver();
+    if (root && restarting)
+      std::printf("restart from %s at step %lld (stage %lld, stage step %lld)\n", restart.c_str(),
+                  static_cast<long long>(s.steps()), static_cast<long long>(restart_from.stage_index),
+                  static_cast<long long>(restart_from.stage_step));
     if (root) std::printf("time step %.6g s\n", s.dt());
+    std::vector<StageResult> done = restarting ? restart_from.done_stages : std::vector<StageResult>{};
+    for (const auto& r : done) sum.stages.push_back({r.name, r.steps, r.reached, r.final_ratio, r.stop_reason});
+    std::size_t stage_now = 0;
+    std::int64_t next_checkpoint = checkpoint_every > 0 ? (s.steps() / checkpoint_every + 1) * checkpoint_every : -1;
+    // Collective: the whole state by gid, written by rank 0, atomically.
+    auto checkpoint = [&](std::int64_t stage_step) {
+      SolverState st = s.state();
+      const std::vector<double>* gp_arrays[] = {&st.gravity_mass, &st.inertial_mass, &st.fx_prev, &st.fy_prev};
+      const std::vector<double>* block_arrays[] = {&st.uacc};
+      auto g = d.gather(d.local().model, gp_arrays, block_arrays);
+      std::string err;
+      if (root) {
+        try {
+          Checkpoint ck;
+          checkpoint_from_model(d.global().model, ck);
+          ck.contacts = std::move(g.contacts);
+          ck.solver = std::move(st);
+          ck.solver.gravity_mass = std::move(g.gp_arrays[0]);
+          ck.solver.inertial_mass = std::move(g.gp_arrays[1]);
+          ck.solver.fx_prev = std::move(g.gp_arrays[2]);
+          ck.solver.fy_prev = std::move(g.gp_arrays[3]);
+          ck.solver.uacc = std::move(g.block_arrays[0]);
+          ck.stage_index = static_cast<std::int64_t>(stage_now);
+          ck.stage_step = stage_step;
+          ck.done_stages = done;
+          write_checkpoint(ck, checkpoint_path);
+          std::printf("\rcheckpoint at step %lld: %s%*s\n", static_cast<long long>(s.steps()), checkpoint_path.c_str(),
+                      20, "");
+        } catch (const std::exception& e) {
+          err = e.what();
+        }
+      }
+      if (comm.any(!err.empty())) throw RunError(root ? err : "checkpoint failed on rank 0");
+    };
+    bool interrupted = false;
+    s.at_check = [&](const StageSpec&, std::int64_t k) {
+      const bool stop = comm.any(g_stop_signal != 0);
+      if (stop || (next_checkpoint > 0 && s.steps() >= next_checkpoint)) {
+        checkpoint(k);
+        if (checkpoint_every > 0) next_checkpoint = (s.steps() / checkpoint_every + 1) * checkpoint_every;
+      }
+      interrupted = stop;
+      return stop;
+    };
     auto last = std::chrono::steady_clock::now();
     s.progress = [&](const StageSpec& st, const Solver& sv) {
       if (!root) return;
@@ -153,21 +236,32 @@ int main(int argc, char** argv) {
     std::vector<std::string> groups;
     std::vector<double> times;
     bool has_loading = false;
-    std::int64_t left = max_steps;
-    for (std::size_t k = 0; k < global.stages.size(); ++k) {
+    const std::size_t first_stage = restarting ? static_cast<std::size_t>(restart_from.stage_index) : 0;
+    for (std::size_t k = 0; k < first_stage; ++k)
+      has_loading = has_loading || global.stages[k].kind == StageKind::Loading;
+    for (std::size_t k = first_stage; k < global.stages.size(); ++k) {
       const StageSpec& st = global.stages[k];
-      if (left == 0) break;
-      const StageResult r = s.run_stage(st, left);
-      if (left > 0) left -= r.steps;
+      stage_now = k;
+      const std::int64_t budget = max_steps >= 0 ? max_steps - s.steps() : -1;
+      if (budget == 0) break;
+      const std::int64_t first = (restarting && k == first_stage) ? restart_from.stage_step + 1 : 1;
+      const StageResult r = s.run_stage(st, budget, first);
+      if (interrupted) {
+        code = 5;
+        sum.status = "interrupted by signal " + std::to_string(static_cast<int>(g_stop_signal)) + " at step " +
+                     std::to_string(s.steps()) + "; checkpoint " + checkpoint_path;
+        break;
+      }
       has_loading = has_loading || st.kind == StageKind::Loading;
       if (root)
         std::printf("\rstage %s: %lld steps, %s, ratio %.3e%*s\n", r.name.c_str(), static_cast<long long>(r.steps),
                     r.stop_reason.c_str(), r.final_ratio, 20, "");
+      done.push_back(r);
       sum.stages.push_back({r.name, r.steps, r.reached, r.final_ratio, r.stop_reason});
       groups.push_back("/fields/" + std::to_string(k) + "_" + st.name);
       times.push_back(s.time());
       write_fields(w, d, comm, groups.back(), s);
-      const bool truncated = max_steps >= 0 && left == 0 && !r.reached;
+      const bool truncated = max_steps >= 0 && s.steps() >= max_steps && !r.reached;
       const bool criterion = st.kind == StageKind::Equilibrium || st.max_displacement > 0 || st.load_drop > 0;
       if (criterion && !r.reached && !truncated && code == 0) {
         code = 3;
@@ -212,7 +306,7 @@ int main(int argc, char** argv) {
       std::fprintf(stderr, "archdem-mpi: error: %s\n", e.what());
       if (code == 0) code = 4;
     }
-    if (code == 3) std::fprintf(stderr, "archdem-mpi: %s\n", sum.status.c_str());
+    if (code == 3 || code == 5) std::fprintf(stderr, "archdem-mpi: %s\n", sum.status.c_str());
     std::printf("%s: %lld steps in %.2f s on %d rank(s)\n", code == 0 ? "done" : "FAILED",
                 static_cast<long long>(sum.steps), sum.wall_time_s, comm.size());
   }

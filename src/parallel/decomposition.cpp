@@ -267,6 +267,9 @@ void Decomposition::build_local(const Contacts& carry) {
       if (zone_local[g.blocks.zone_list[k]] >= 0) B.zone_list.push_back(zone_local[g.blocks.zone_list[k]]);
     B.zone_offset.push_back(static_cast<Index>(B.zone_list.size()));
   }
+  // Inverse ring map (normally built by detect_contacts; a restart steps before any detection).
+  B.ring_pos.assign(static_cast<std::size_t>(n), -1);
+  for (std::size_t k = 0; k < B.ring_gp.size(); ++k) B.ring_pos[B.ring_gp[k]] = static_cast<Index>(k);
   // Carried contacts (state of the contacts before a rebuild): those whose gridpoints are all local.
   std::vector<std::size_t> keep;
   for (std::size_t i = 0; i < carry.size(); ++i)

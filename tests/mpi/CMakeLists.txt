@@ -70,3 +70,27 @@ add_test(NAME mpi.app_bad_case_np2
                  -o ${out}/app_bad)
 set_tests_properties(mpi.app_bad_case_np2 PROPERTIES LABELS mpi ENVIRONMENT "${MPI_TEST_ENV}" WILL_FAIL TRUE
                      TIMEOUT 60)
+
+# Checkpoint at step 200 on 2 ranks, restart on 3 and on 1 rank: the histories and final fields equal
+# those of the uninterrupted 600-step run (bitwise).
+add_test(NAME mpi.app_checkpoint_np2
+         COMMAND ${MPIEXEC_EXECUTABLE} -n 2 --oversubscribe $<TARGET_FILE:archdem-mpi> ${out}/app_case.h5
+                 -o ${out}/app_ck --max-steps 300 --checkpoint-every 200)
+set_tests_properties(mpi.app_checkpoint_np2 PROPERTIES LABELS mpi ENVIRONMENT "${MPI_TEST_ENV}"
+                     FIXTURES_REQUIRED mpi_app_case FIXTURES_SETUP mpi_app_ck TIMEOUT 600 PROCESSORS 2
+                     PASS_REGULAR_EXPRESSION "checkpoint at step 200:.*done: 300 steps")
+foreach(np 1 3)
+  add_test(NAME mpi.app_restart_np${np}
+           COMMAND ${MPIEXEC_EXECUTABLE} -n ${np} --oversubscribe $<TARGET_FILE:archdem-mpi> ${out}/app_case.h5
+                   -o ${out}/app_rs${np} --max-steps 600 --restart ${out}/app_ck/checkpoint.h5)
+  set_tests_properties(mpi.app_restart_np${np} PROPERTIES LABELS mpi ENVIRONMENT "${MPI_TEST_ENV}"
+                       FIXTURES_REQUIRED mpi_app_ck FIXTURES_SETUP mpi_app_rs${np} TIMEOUT 600 PROCESSORS ${np}
+                       # It must continue from the checkpoint, not start again (same end state either way).
+                       PASS_REGULAR_EXPRESSION "restart from [^\n]* at step 200 .*done: 600 steps")
+  add_test(NAME mpi.app_restart_np${np}_histories_equal
+           COMMAND ${H5DIFF} ${out}/app_np1/results.h5 ${out}/app_rs${np}/results.h5 /histories /histories)
+  add_test(NAME mpi.app_restart_np${np}_fields_equal
+           COMMAND ${H5DIFF} ${out}/app_np1/results.h5 ${out}/app_rs${np}/results.h5 /fields/0_gravity /fields/0_gravity)
+  set_tests_properties(mpi.app_restart_np${np}_histories_equal mpi.app_restart_np${np}_fields_equal PROPERTIES
+                       LABELS mpi FIXTURES_REQUIRED "mpi_app_np1;mpi_app_rs${np}")
+endforeach()

@@ -1,0 +1,250 @@
+#include "io/checkpoint.hpp"
+
+#include <hdf5.h>
+
+#include <cstdio>
+#include <sstream>
+
+namespace archdem {
+
+namespace {
+
+struct H5 {
+  hid_t id;
+  herr_t (*close)(hid_t);
+  ~H5() {
+    if (id >= 0) close(id);
+  }
+};
+
+template <class T> hid_t h5type();
+template <> hid_t h5type<double>() { return H5T_NATIVE_DOUBLE; }
+template <> hid_t h5type<std::uint8_t>() { return H5T_NATIVE_UINT8; }
+template <> hid_t h5type<std::int32_t>() { return H5T_NATIVE_INT32; }
+template <> hid_t h5type<std::int64_t>() { return H5T_NATIVE_INT64; }
+
+template <class T>
+void put(hid_t f, const std::string& name, const std::vector<T>& v) {
+  const hsize_t n = v.size();
+  H5 space{H5Screate_simple(1, &n, nullptr), H5Sclose};
+  H5 lcpl{H5Pcreate(H5P_LINK_CREATE), H5Pclose};
+  H5Pset_create_intermediate_group(lcpl.id, 1);
+  H5 d{H5Dcreate2(f, name.c_str(), h5type<T>(), space.id, lcpl.id, H5P_DEFAULT, H5P_DEFAULT), H5Dclose};
+  if (d.id < 0 || (n > 0 && H5Dwrite(d.id, h5type<T>(), H5S_ALL, H5S_ALL, H5P_DEFAULT, v.data()) < 0))
+    throw RunError("checkpoint: cannot write " + name);
+}
+
+template <class T>
+std::vector<T> get(hid_t f, const std::string& name, std::size_t expect, const std::string& file) {
+  H5 d{H5Dopen2(f, name.c_str(), H5P_DEFAULT), H5Dclose};
+  if (d.id < 0) throw InputError("checkpoint '" + file + "': missing dataset " + name);
+  H5 space{H5Dget_space(d.id), H5Sclose};
+  const hssize_t n = H5Sget_simple_extent_npoints(space.id);
+  if (n < 0 || static_cast<std::size_t>(n) != expect)
+    throw InputError("checkpoint '" + file + "': dataset " + name + " has " + std::to_string(n) + " values, expected " +
+                     std::to_string(expect));
+  std::vector<T> v(expect);
+  if (expect > 0 && H5Dread(d.id, h5type<T>(), H5S_ALL, H5S_ALL, H5P_DEFAULT, v.data()) < 0)
+    throw InputError("checkpoint '" + file + "': cannot read " + name);
+  return v;
+}
+
+std::size_t length(hid_t f, const std::string& name, const std::string& file) {
+  H5 d{H5Dopen2(f, name.c_str(), H5P_DEFAULT), H5Dclose};
+  if (d.id < 0) throw InputError("checkpoint '" + file + "': missing dataset " + name);
+  H5 space{H5Dget_space(d.id), H5Sclose};
+  return static_cast<std::size_t>(H5Sget_simple_extent_npoints(space.id));
+}
+
+std::vector<std::int64_t> scalars(const Checkpoint& c) {
+  return {kCheckpointFormatVersion, static_cast<std::int64_t>(c.gridpoints), static_cast<std::int64_t>(c.zones),
+          static_cast<std::int64_t>(c.blocks), c.stage_index, c.stage_step, c.solver.step, c.solver.remaps,
+          static_cast<std::int64_t>(c.contacts.size()), static_cast<std::int64_t>(c.done_stages.size()),
+          static_cast<std::int64_t>(c.solver.histories.size())};
+}
+
+std::string joined(const std::vector<std::string>& v) {
+  std::string s;
+  for (const auto& x : v) s += x + "\n";
+  return s;
+}
+
+std::vector<std::string> split(const std::string& s) {
+  std::vector<std::string> out;
+  std::istringstream in(s);
+  std::string line;
+  while (std::getline(in, line)) out.push_back(line);
+  return out;
+}
+
+}  // namespace
+
+void checkpoint_from_model(const Model& m, Checkpoint& ck) {
+  ck.gridpoints = m.gp.size();
+  ck.zones = m.zones.size();
+  ck.blocks = m.blocks.size();
+  ck.gp = m.gp;
+  ck.zones_state = m.zones;
+}
+
+void checkpoint_to_model(const Checkpoint& ck, Model& m) {
+  if (ck.gridpoints != m.gp.size() || ck.zones != m.zones.size() || ck.blocks != m.blocks.size())
+    throw InputError("checkpoint is for a model of " + std::to_string(ck.gridpoints) + " gridpoints, " +
+                     std::to_string(ck.zones) + " zones, " + std::to_string(ck.blocks) + " blocks; the case has " +
+                     std::to_string(m.gp.size()) + ", " + std::to_string(m.zones.size()) + ", " +
+                     std::to_string(m.blocks.size()));
+  Gridpoints& p = m.gp;
+  const Gridpoints& q = ck.gp;
+  p.x = q.x; p.y = q.y; p.ux = q.ux; p.uy = q.uy; p.vx = q.vx; p.vy = q.vy; p.mass = q.mass;
+  p.fx_load = q.fx_load; p.fy_load = q.fy_load; p.fix = q.fix; p.vx_fix = q.vx_fix; p.vy_fix = q.vy_fix;
+  p.rx = q.rx; p.ry = q.ry;
+  Zones& z = m.zones;
+  z.sxx = ck.zones_state.sxx; z.syy = ck.zones_state.syy; z.sxy = ck.zones_state.sxy; z.szz = ck.zones_state.szz;
+  z.state = ck.zones_state.state;
+}
+
+void write_checkpoint(const Checkpoint& ck, const std::string& path) {
+  const std::string tmp = path + ".tmp";
+  {
+    H5 f{H5Fcreate(tmp.c_str(), H5F_ACC_TRUNC, H5P_DEFAULT, H5P_DEFAULT), H5Fclose};
+    if (f.id < 0) throw RunError("cannot create checkpoint '" + tmp + "'");
+    const hid_t h = f.id;
+    put(h, "/scalars", scalars(ck));
+    const SolverState& s = ck.solver;
+    put(h, "/solver/doubles",
+        std::vector<double>{s.time, s.dt, s.alpha, s.ratio, s.ke, s.peak_load, s.disp_at_peak});
+    put(h, "/solver/gravity_mass", s.gravity_mass);
+    put(h, "/solver/inertial_mass", s.inertial_mass);
+    put(h, "/solver/fx_prev", s.fx_prev);
+    put(h, "/solver/fy_prev", s.fy_prev);
+    put(h, "/solver/uacc", s.uacc);
+    std::vector<std::string> names;
+    for (std::size_t k = 0; k < s.histories.size(); ++k) {
+      names.push_back(s.histories[k].name);
+      put(h, "/histories/" + std::to_string(k), s.histories[k].values);
+    }
+    const std::string hn = joined(names);
+    put(h, "/histories/names", std::vector<std::uint8_t>(hn.begin(), hn.end()));
+    const Gridpoints& p = ck.gp;
+    for (auto [n, v] : {std::pair{"x", &p.x}, {"y", &p.y}, {"ux", &p.ux}, {"uy", &p.uy}, {"vx", &p.vx}, {"vy", &p.vy},
+                        {"mass", &p.mass}, {"fx_load", &p.fx_load}, {"fy_load", &p.fy_load}, {"vx_fix", &p.vx_fix},
+                        {"vy_fix", &p.vy_fix}, {"rx", &p.rx}, {"ry", &p.ry}})
+      put(h, std::string("/gridpoints/") + n, *v);
+    put(h, "/gridpoints/fix", p.fix);
+    const Zones& z = ck.zones_state;
+    for (auto [n, v] : {std::pair{"sxx", &z.sxx}, {"syy", &z.syy}, {"sxy", &z.sxy}, {"szz", &z.szz}})
+      put(h, std::string("/zones/") + n, *v);
+    put(h, "/zones/state", z.state);
+    const Contacts& c = ck.contacts;
+    for (auto [n, v] : {std::pair{"corner", &c.corner}, {"block_a", &c.block_a}, {"block_b", &c.block_b},
+                        {"e0", &c.e0}, {"e1", &c.e1}, {"joint", &c.joint}})
+      put(h, std::string("/contacts/") + n, *v);
+    for (auto [n, v] : {std::pair{"xi", &c.xi}, {"nx", &c.nx}, {"ny", &c.ny}, {"gap", &c.gap}, {"gap_ref", &c.gap_ref},
+                        {"length", &c.length}, {"fn", &c.fn}, {"fs", &c.fs}, {"us", &c.us}, {"dilation", &c.dilation}})
+      put(h, std::string("/contacts/") + n, *v);
+    std::vector<std::uint8_t> type;
+    for (auto t : c.type) type.push_back(static_cast<std::uint8_t>(t));
+    put(h, "/contacts/type", type);
+    put(h, "/contacts/state", c.state);
+    put(h, "/contacts/failed", c.failed);
+    std::vector<std::int64_t> st_steps;
+    std::vector<std::uint8_t> st_reached;
+    std::vector<double> st_ratio;
+    std::vector<std::string> st_text;
+    for (const auto& r : ck.done_stages) {
+      st_steps.push_back(r.steps);
+      st_reached.push_back(r.reached ? 1 : 0);
+      st_ratio.push_back(r.final_ratio);
+      st_text.push_back(r.name);
+      st_text.push_back(r.stop_reason);
+    }
+    put(h, "/stages/steps", st_steps);
+    put(h, "/stages/reached", st_reached);
+    put(h, "/stages/final_ratio", st_ratio);
+    const std::string tx = joined(st_text);
+    put(h, "/stages/text", std::vector<std::uint8_t>(tx.begin(), tx.end()));
+    if (H5Fflush(h, H5F_SCOPE_GLOBAL) < 0) throw RunError("cannot flush checkpoint '" + tmp + "'");
+  }
+  if (std::rename(tmp.c_str(), path.c_str()) != 0) throw RunError("cannot rename '" + tmp + "' to '" + path + "'");
+}
+
+Checkpoint read_checkpoint(const std::string& path) {
+  H5 f{H5Fopen(path.c_str(), H5F_ACC_RDONLY, H5P_DEFAULT), H5Fclose};
+  if (f.id < 0) throw InputError("cannot open checkpoint '" + path + "'");
+  const hid_t h = f.id;
+  Checkpoint ck;
+  const auto sc = get<std::int64_t>(h, "/scalars", 11, path);
+  if (sc[0] != kCheckpointFormatVersion)
+    throw InputError("checkpoint '" + path + "': format " + std::to_string(sc[0]) + ", expected " +
+                     std::to_string(kCheckpointFormatVersion));
+  ck.gridpoints = static_cast<std::size_t>(sc[1]);
+  ck.zones = static_cast<std::size_t>(sc[2]);
+  ck.blocks = static_cast<std::size_t>(sc[3]);
+  ck.stage_index = sc[4];
+  ck.stage_step = sc[5];
+  SolverState& s = ck.solver;
+  s.step = sc[6];
+  s.remaps = sc[7];
+  const auto nc = static_cast<std::size_t>(sc[8]), ns = static_cast<std::size_t>(sc[9]),
+             nh = static_cast<std::size_t>(sc[10]);
+  const auto d = get<double>(h, "/solver/doubles", 7, path);
+  s.time = d[0]; s.dt = d[1]; s.alpha = d[2]; s.ratio = d[3]; s.ke = d[4]; s.peak_load = d[5]; s.disp_at_peak = d[6];
+  const std::size_t ngp = ck.gridpoints, nz = ck.zones;
+  s.gravity_mass = get<double>(h, "/solver/gravity_mass", ngp, path);
+  s.inertial_mass = get<double>(h, "/solver/inertial_mass", ngp, path);
+  s.fx_prev = get<double>(h, "/solver/fx_prev", ngp, path);
+  s.fy_prev = get<double>(h, "/solver/fy_prev", ngp, path);
+  s.uacc = get<double>(h, "/solver/uacc", ck.blocks, path);
+  const auto hn = get<std::uint8_t>(h, "/histories/names", length(h, "/histories/names", path), path);
+  const auto names = split(std::string(hn.begin(), hn.end()));
+  if (names.size() != nh) throw InputError("checkpoint '" + path + "': history names do not match");
+  for (std::size_t k = 0; k < nh; ++k) {
+    const std::string ds = "/histories/" + std::to_string(k);
+    s.histories.push_back({names[k], get<double>(h, ds, length(h, ds, path), path)});
+  }
+  Gridpoints& p = ck.gp;
+  p.resize(ngp);
+  for (auto [n, v] : {std::pair{"x", &p.x}, {"y", &p.y}, {"ux", &p.ux}, {"uy", &p.uy}, {"vx", &p.vx}, {"vy", &p.vy},
+                      {"mass", &p.mass}, {"fx_load", &p.fx_load}, {"fy_load", &p.fy_load}, {"vx_fix", &p.vx_fix},
+                      {"vy_fix", &p.vy_fix}, {"rx", &p.rx}, {"ry", &p.ry}})
+    *v = get<double>(h, std::string("/gridpoints/") + n, ngp, path);
+  p.fix = get<std::uint8_t>(h, "/gridpoints/fix", ngp, path);
+  Zones& z = ck.zones_state;
+  for (auto [n, v] : {std::pair{"sxx", &z.sxx}, {"syy", &z.syy}, {"sxy", &z.sxy}, {"szz", &z.szz}})
+    *v = get<double>(h, std::string("/zones/") + n, nz, path);
+  z.state = get<std::uint8_t>(h, "/zones/state", nz, path);
+  Contacts& c = ck.contacts;
+  c.resize(nc);
+  for (auto [n, v] : {std::pair{"corner", &c.corner}, {"block_a", &c.block_a}, {"block_b", &c.block_b},
+                      {"e0", &c.e0}, {"e1", &c.e1}, {"joint", &c.joint}})
+    *v = get<std::int32_t>(h, std::string("/contacts/") + n, nc, path);
+  for (auto [n, v] : {std::pair{"xi", &c.xi}, {"nx", &c.nx}, {"ny", &c.ny}, {"gap", &c.gap}, {"gap_ref", &c.gap_ref},
+                      {"length", &c.length}, {"fn", &c.fn}, {"fs", &c.fs}, {"us", &c.us}, {"dilation", &c.dilation}})
+    *v = get<double>(h, std::string("/contacts/") + n, nc, path);
+  const auto type = get<std::uint8_t>(h, "/contacts/type", nc, path);
+  for (std::size_t i = 0; i < nc; ++i) c.type[i] = static_cast<ContactType>(type[i]);
+  c.state = get<std::uint8_t>(h, "/contacts/state", nc, path);
+  c.failed = get<std::uint8_t>(h, "/contacts/failed", nc, path);
+  for (std::size_t i = 0; i < nc; ++i)
+    for (Index g : {c.corner[i], c.e0[i], c.e1[i]})
+      if (g < 0 || static_cast<std::size_t>(g) >= ngp) throw InputError("checkpoint '" + path + "': contact gridpoint out of range");
+  const auto st_steps = get<std::int64_t>(h, "/stages/steps", ns, path);
+  const auto st_reached = get<std::uint8_t>(h, "/stages/reached", ns, path);
+  const auto st_ratio = get<double>(h, "/stages/final_ratio", ns, path);
+  const auto tx = get<std::uint8_t>(h, "/stages/text", length(h, "/stages/text", path), path);
+  const auto text = split(std::string(tx.begin(), tx.end()));
+  for (std::size_t k = 0; k < ns; ++k) {
+    StageResult r;
+    r.steps = st_steps[k];
+    r.reached = st_reached[k] != 0;
+    r.final_ratio = st_ratio[k];
+    if (2 * k + 1 < text.size()) {
+      r.name = text[2 * k];
+      r.stop_reason = text[2 * k + 1];
+    }
+    ck.done_stages.push_back(r);
+  }
+  return ck;
+}
+
+}  // namespace archdem
