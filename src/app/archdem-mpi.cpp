@@ -222,7 +222,20 @@ int main(int argc, char** argv) {
       return stop;
     };
     auto last = std::chrono::steady_clock::now();
+    // Fields every field_interval steps (at the first ratio check past each multiple), besides the
+    // end of every stage. Set before the writer exists; used only while it does.
+    ResultsWriter* writer = nullptr;
+    std::vector<std::string> groups;
+    std::vector<double> times;
+    const std::int64_t every = global.field_interval;
+    std::int64_t next_field = every > 0 ? (s.steps() / every + 1) * every : -1;
     s.progress = [&](const StageSpec& st, const Solver& sv) {
+      if (writer && next_field > 0 && sv.steps() >= next_field) {
+        groups.push_back("/fields/step_" + std::to_string(sv.steps()));
+        times.push_back(sv.time());
+        write_fields(*writer, d, comm, groups.back(), sv);
+        next_field = (sv.steps() / every + 1) * every;
+      }
       if (!root) return;
       const auto now = std::chrono::steady_clock::now();
       if (std::chrono::duration<double>(now - last).count() < 0.5) return;
@@ -232,9 +245,8 @@ int main(int argc, char** argv) {
       std::fflush(stdout);
     };
     ResultsWriter w(outdir + "/results.h5");
+    writer = &w;
     write_mesh(w, d);
-    std::vector<std::string> groups;
-    std::vector<double> times;
     bool has_loading = false;
     const std::size_t first_stage = restarting ? static_cast<std::size_t>(restart_from.stage_index) : 0;
     for (std::size_t k = 0; k < first_stage; ++k)
