@@ -176,6 +176,15 @@ int main(int argc, char** argv) {
       std::printf("restart from %s at step %lld (stage %lld, stage step %lld)\n", restart.c_str(),
                   static_cast<long long>(s.steps()), static_cast<long long>(restart_from.stage_index),
                   static_cast<long long>(restart_from.stage_step));
+    {
+      // Contact balance: held (owned + ghost) contacts per rank against the total.
+      double held = static_cast<double>(d.local().model.contacts.size());
+      std::int64_t total = static_cast<std::int64_t>(d.reported_contacts().size());
+      comm.max(std::span<double>(&held, 1));
+      comm.sum(std::span<std::int64_t>(&total, 1));
+      if (root)
+        std::printf("contacts: %lld, at most %.0f held by one rank\n", static_cast<long long>(total), held);
+    }
     if (root) std::printf("time step %.6g s\n", s.dt());
     std::vector<StageResult> done = restarting ? restart_from.done_stages : std::vector<StageResult>{};
     for (const auto& r : done) sum.stages.push_back({r.name, r.steps, r.reached, r.final_ratio, r.stop_reason});

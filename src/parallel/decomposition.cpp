@@ -46,6 +46,11 @@ void copy_contact(const Contacts& from, std::size_t i, Contacts& to, std::size_t
 
 constexpr int kContactFields = 19;
 
+// Blocks B with rings up to this size keep a contact on every rank that owns any of B's ring
+// gridpoints: for them the facing edge is cheap to hold whole, and update_contact_geometry searches
+// small rings (<= 5) whole every step.
+constexpr Index kWholeRing = 16;
+
 }  // namespace
 
 Decomposition::Decomposition(const CaseSpec& global, MpiCommunicator& comm, std::ostream* log,
@@ -317,6 +322,8 @@ void Decomposition::after_detect(Model& m) {
     bool mine = owns_gridpoint(c.corner[i]) || owns_gridpoint(c.e0[i]) || owns_gridpoint(c.e1[i]);
     const Index b = c.block_b[i];
     const Index off = B.ring_offset[b], len = B.ring_size(b);
+    if (len <= kWholeRing)  // small rings: update_contact_geometry may pick any of B's edges
+      for (Index k = off; k < off + len && !mine; ++k) mine = owns_gridpoint(B.ring_gp[k]);
     for (int dir = -1; dir <= 1 && !mine; dir += 2) {
       Index pos = ring_pos_[dir < 0 ? c.e0[i] : c.e1[i]];
       if (pos < 0) break;  // not a ring gridpoint: cannot happen for a detected contact
