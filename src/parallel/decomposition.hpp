@@ -18,7 +18,8 @@ namespace archdem {
 class MpiCommunicator;
 
 struct DecompositionOptions {
-  // A rank holds every block within (1 + hold_margin) * rounding of a block it owns a gridpoint of:
+  // A rank holds every block within (2 + hold_margin) * rounding of a block it owns a gridpoint of
+  // (detection reaches 2 * rounding):
   // the margin is what blocks may move before the local model has to be rebuilt.
   double hold_margin = 4.0;
   // Rank of each zone, to impose a partition (tests); empty = METIS.

@@ -30,7 +30,7 @@ int main(int argc, char** argv) {
   MpiCommunicator comm;
   std::string out = "mpi_run.h5", partition = "metis";
   bool expect_cross = false, expect_rebuild = false, serial = false;
-  std::int64_t settle = 1500, load = 400;
+  std::int64_t settle = 2500, load = 400;
   double hold_margin = -1;
   for (int i = 1; i < argc; ++i) {
     const std::string a = argv[i];

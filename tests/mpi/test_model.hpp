@@ -57,11 +57,11 @@ inline Index add_rect_block(Model& m, double x, double y, double w, double h, in
   return b;
 }
 
-inline CaseSpec stacked_blocks_case(std::int64_t settle_steps = 1200, std::int64_t load_steps = 400) {
+inline CaseSpec stacked_blocks_case(std::int64_t settle_steps = 2500, std::int64_t load_steps = 400) {
   CaseSpec c;
   Model& m = c.model;
   m.name = "mpi-test";
-  m.rounding = 0.01;
+  m.rounding = 0.005;
   m.width = 2.0;
   ZoneMaterial rock;
   rock.law = ZoneLaw::Elastic;
@@ -78,7 +78,7 @@ inline CaseSpec stacked_blocks_case(std::int64_t settle_steps = 1200, std::int64
   const Index base = add_rect_block(m, 0.0, 0.0, 3.0, 0.3, 6, 1, BlockKind::Base);
   for (int k = 0; k < 3; ++k) add_rect_block(m, 0.2, 0.3 + 0.4 * k, 0.6, 0.4, 2, 2, BlockKind::Generic);
   add_rect_block(m, 1.4, 0.3, 1.2, 0.6, 6, 3, BlockKind::Generic);           // the multi-zone block
-  add_rect_block(m, 1.7, 0.3 + 0.6 + 0.015, 0.4, 0.3, 2, 1, BlockKind::Generic);  // dropped from 1.5 cm
+  add_rect_block(m, 1.7, 0.3 + 0.6 + 0.012, 0.4, 0.3, 2, 1, BlockKind::Generic);  // dropped from 12 mm
   (void)base;
   GridpointGroup fixed{"base", {}}, top{"top", {}}, dropped{"dropped", {}};
   for (std::size_t i = 0; i < m.gp.size(); ++i) {
