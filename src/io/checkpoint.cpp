@@ -147,6 +147,7 @@ void write_checkpoint(const Checkpoint& ck, const std::string& path) {
     put(h, "/contacts/type", type);
     put(h, "/contacts/state", c.state);
     put(h, "/contacts/failed", c.failed);
+    put(h, "/contacts/twin", c.twin);
     std::vector<std::int64_t> st_steps;
     std::vector<std::uint8_t> st_reached;
     std::vector<double> st_ratio;
@@ -225,6 +226,7 @@ Checkpoint read_checkpoint(const std::string& path) {
   for (std::size_t i = 0; i < nc; ++i) c.type[i] = static_cast<ContactType>(type[i]);
   c.state = get<std::uint8_t>(h, "/contacts/state", nc, path);
   c.failed = get<std::uint8_t>(h, "/contacts/failed", nc, path);
+  c.twin = get<std::int64_t>(h, "/contacts/twin", nc, path);
   for (std::size_t i = 0; i < nc; ++i)
     for (Index g : {c.corner[i], c.e0[i], c.e1[i]})
       if (g < 0 || static_cast<std::size_t>(g) >= ngp) throw InputError("checkpoint '" + path + "': contact gridpoint out of range");

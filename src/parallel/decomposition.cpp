@@ -42,9 +42,10 @@ void copy_contact(const Contacts& from, std::size_t i, Contacts& to, std::size_t
   to.state[k] = from.state[i];
   to.failed[k] = from.failed[i];
   to.dilation[k] = from.dilation[i];
+  to.twin[k] = from.twin[i];
 }
 
-constexpr int kContactFields = 19;
+constexpr int kContactFields = 20;
 
 // Blocks B with rings up to this size keep a contact on every rank that owns any of B's ring
 // gridpoints: for them the facing edge is cheap to hold whole, and update_contact_geometry searches
@@ -441,7 +442,7 @@ Decomposition::GlobalState Decomposition::gather(const Model& m,
                            static_cast<double>(m.blocks.gid[c.block_b[i]]), static_cast<double>(c.type[i]), c.xi[i],
                            c.nx[i], c.ny[i], c.gap[i], c.gap_ref[i], c.length[i], static_cast<double>(c.joint[i]),
                            c.fn[i], c.fs[i], c.us[i], static_cast<double>(c.state[i]),
-                           static_cast<double>(c.failed[i]), c.dilation[i]});
+                           static_cast<double>(c.failed[i]), c.dilation[i], static_cast<double>(c.twin[i])});
   }
   all = comm_.allgatherv(std::span<const double>(buf));
   const std::size_t nc = all.size() / kContactFields;
@@ -468,6 +469,7 @@ Decomposition::GlobalState Decomposition::gather(const Model& m,
     carry.state[k] = static_cast<std::uint8_t>(r[16]);
     carry.failed[k] = static_cast<std::uint8_t>(r[17]);
     carry.dilation[k] = r[18];
+    carry.twin[k] = static_cast<GlobalId>(r[19]);
   }
   return out;
 }
