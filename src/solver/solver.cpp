@@ -13,6 +13,16 @@
 namespace archdem {
 
 namespace {
+// Servo of the adaptive damping (docs/theory.md, "Damping"): target share of damping power in the
+// rate of change of kinetic energy, gain per step, and the floor of alpha in units of 1/dt.
+constexpr double kAutoDampingShare = 1.0;
+constexpr double kAutoDampingGain = 1.02;
+constexpr double kAutoDampingFloor = 1e-4;
+constexpr double kAutoDampingStart = 0.19;
+// The load-drop stop is armed only after the loaded group has travelled this share of the stage's
+// displacement limit: the velocity jump at the start of loading gives a short load spike whose decay
+// is not a collapse.
+constexpr double kLoadDropMinTravel = 0.05;
 using Clock = std::chrono::steady_clock;
 struct PhaseTimer {
   double& acc;
@@ -92,6 +102,10 @@ void Solver::initialise() {
     if (hooks_.after_detect) hooks_.after_detect(m_);
   }
   update_timestep();
+  // The servo starts overdamped (alpha dt = 0.19): a load switched on at rest (gravity) would otherwise
+  // overshoot its static response by up to 2x while alpha climbs, and crack joints that the static
+  // state does not crack. The servo brings alpha down to its level within a few hundred steps.
+  alpha_ = kAutoDampingStart / dt_;
   histories_.clear();
   histories_.push_back({"step", {}});
   histories_.push_back({"time", {}});
@@ -262,19 +276,24 @@ void Solver::compute_ratio_and_alpha(bool measure) {
   const std::size_t n = p.size();
   const bool adaptive = c_.params.damping == DampingKind::Adaptive;
   if (adaptive) {
-    // Adaptive mass-proportional damping: alpha = 2 omega_0, omega_0^2 the Rayleigh quotient of the last
-    // step's motion, sum(dx . -df) / sum(m dx^2), over free dofs (docs/theory.md, "Damping").
+    // Adaptive mass-proportional damping, Cundall's servo ("auto" damping of UDEC): alpha is adjusted
+    // every step so that the power absorbed by damping, P = sum alpha m v^2, stays at a fixed share of
+    // the rate of change of kinetic energy, E' = sum |v . F - alpha m v^2| (per degree of freedom, from
+    // eq 7), over free dofs. In steady motion (a platen driven at constant velocity) E' -> 0 and alpha
+    // falls, so damping does not resist the loading itself (docs/theory.md, "Damping").
     ExactSum sums(2);
-    auto term = [&](std::size_t i, double& num, double& den) {
-      num = den = 0;
-      const double dxx = p.vx[i] * dt_, dxy = p.vy[i] * dt_;
+    auto term = [&](std::size_t i, double& pd, double& ek) {
+      pd = ek = 0;
+      const double mi = inertial_mass_[i];
       if (!(p.fix[i] & kFixX)) {
-        num -= dxx * (p.fx[i] - fx_prev_[i]);
-        den += inertial_mass_[i] * dxx * dxx;
+        const double d = alpha_ * mi * p.vx[i] * p.vx[i];
+        pd += d;
+        ek += std::abs(p.vx[i] * p.fx[i] - d);
       }
       if (!(p.fix[i] & kFixY)) {
-        num -= dxy * (p.fy[i] - fy_prev_[i]);
-        den += inertial_mass_[i] * dxy * dxy;
+        const double d = alpha_ * mi * p.vy[i] * p.vy[i];
+        pd += d;
+        ek += std::abs(p.vy[i] * p.fy[i] - d);
       }
     };
     for (std::size_t i = 0; i < n; ++i) {
@@ -294,10 +313,11 @@ void Solver::compute_ratio_and_alpha(bool measure) {
     }
     double out[2];
     sums.finish(comm_, out);
-    const double w2 = (out[1] > 0 && out[0] > 0) ? out[0] / out[1] : 0.0;
-    alpha_ = std::min(2.0 * std::sqrt(w2), 1.9 / dt_);
-    std::copy(p.fx.begin(), p.fx.end(), fx_prev_.begin());
-    std::copy(p.fy.begin(), p.fy.end(), fy_prev_.begin());
+    const double alpha_min = kAutoDampingFloor / dt_, alpha_max = 1.9 / dt_;
+    if (alpha_ < alpha_min) alpha_ = alpha_min;
+    if (out[0] > kAutoDampingShare * out[1]) alpha_ /= kAutoDampingGain;
+    else alpha_ *= kAutoDampingGain;
+    alpha_ = std::clamp(alpha_, alpha_min, alpha_max);
   } else {
     alpha_ = 0.0;
   }
@@ -437,7 +457,8 @@ StageResult Solver::run_stage(const StageSpec& s, std::int64_t budget, std::int6
       if (s.max_displacement > 0 && d >= s.max_displacement) {
         r.reached = true;
         r.stop_reason = "displacement limit";
-      } else if (s.load_drop > 0 && peak_load_ > 0 && f < (1.0 - s.load_drop) * peak_load_) {
+      } else if (s.load_drop > 0 && peak_load_ > 0 && f < (1.0 - s.load_drop) * peak_load_ &&
+                 d >= kLoadDropMinTravel * s.max_displacement) {
         r.reached = true;
         r.stop_reason = "load drop";
       }

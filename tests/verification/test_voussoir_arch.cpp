@@ -41,7 +41,7 @@ TEST(Verification, VoussoirArchSelfWeightEquilibrium) {
   ASSERT_TRUE(r.reached) << "ratio " << r.final_ratio << " after " << r.steps << " steps";
   std::map<std::pair<Index, Index>, double> joint_force;
   for (std::size_t i = 0; i < m.contacts.size(); ++i) {
-    EXPECT_FALSE(m.contacts.state[i] & (kContactTension | kContactSlipPast)) << "contact " << i;
+    EXPECT_FALSE(m.contacts.state[i] & (kContactTension | kContactSlipPast)) << "contact " << i << " blocks " << m.contacts.block_a[i] << "-" << m.contacts.block_b[i] << " state " << int(m.contacts.state[i]) << " fn " << m.contacts.fn[i] << " fs " << m.contacts.fs[i] << " L " << m.contacts.length[i] << " gap " << m.contacts.gap[i] << " steps " << r.steps;
     const Index a = std::min(m.contacts.block_a[i], m.contacts.block_b[i]);
     const Index b = std::max(m.contacts.block_a[i], m.contacts.block_b[i]);
     joint_force[{a, b}] += m.contacts.fn[i];
