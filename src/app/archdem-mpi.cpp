@@ -15,6 +15,7 @@
 #include "io/results_writer.hpp"
 #include "io/summary.hpp"
 #include "parallel/decomposition.hpp"
+#include "parallel/loading_monitor.hpp"
 #include "parallel/mpi_communicator.hpp"
 #include "parallel/run_output.hpp"
 
@@ -172,6 +173,8 @@ int main(int argc, char** argv) {
       return Solver(d.local(), comm, d.hooks(), ls);
     };
     Solver s = make_solver();
+    LoadingMonitor monitor(d, comm);
+    if (restarting) monitor.restore(restart_from.monitor);
     if (root && restarting)
       std::printf("restart from %s at step %lld (stage %lld, stage step %lld)\n", restart.c_str(),
                   static_cast<long long>(s.steps()), static_cast<long long>(restart_from.stage_index),
@@ -196,6 +199,7 @@ int main(int argc, char** argv) {
       const std::vector<double>* gp_arrays[] = {&st.gravity_mass, &st.inertial_mass, &st.fx_prev, &st.fy_prev};
       const std::vector<double>* block_arrays[] = {&st.uacc};
       auto g = d.gather(d.local().model, gp_arrays, block_arrays);
+      std::vector<double> monitor_state = monitor.save();
       std::string err;
       if (root) {
         try {
@@ -211,6 +215,7 @@ int main(int argc, char** argv) {
           ck.stage_index = static_cast<std::int64_t>(stage_now);
           ck.stage_step = stage_step;
           ck.done_stages = done;
+          ck.monitor = std::move(monitor_state);
           write_checkpoint(ck, checkpoint_path);
           std::printf("\rcheckpoint at step %lld: %s%*s\n", static_cast<long long>(s.steps()), checkpoint_path.c_str(),
                       20, "");
@@ -245,6 +250,7 @@ int main(int argc, char** argv) {
         write_fields(*writer, d, comm, groups.back(), sv);
         next_field = (sv.steps() / every + 1) * every;
       }
+      monitor.at_check(s, st);
       if (!root) return;
       const auto now = std::chrono::steady_clock::now();
       if (std::chrono::duration<double>(now - last).count() < 0.5) return;
@@ -266,6 +272,7 @@ int main(int argc, char** argv) {
       const std::int64_t budget = max_steps >= 0 ? max_steps - s.steps() : -1;
       if (budget == 0) break;
       const std::int64_t first = (restarting && k == first_stage) ? restart_from.stage_step + 1 : 1;
+      if (st.kind == StageKind::Loading && first == 1) monitor.start_loading_stage();
       const StageResult r = s.run_stage(st, budget, first);
       if (interrupted) {
         code = 5;
@@ -296,9 +303,20 @@ int main(int argc, char** argv) {
     sum.cracked_contacts = counts.cracked;
     sum.slipped_contacts = counts.slipped;
     sum.max_displacement_mm = counts.max_displacement * 1e3;
+    RegionCounts* regions[] = {&sum.ring, &sum.fill, &sum.interfaces};
+    for (int r = 0; r < 3; ++r) *regions[r] = {counts.region[r][0], counts.region[r][1], counts.region[r][2]};
+    auto to_summary = [](const std::vector<Hinge>& hs) {
+      std::vector<HingeSummary> out;
+      for (const Hinge& h : hs) out.push_back({h.joint, h.x, h.y, h.face, h.opening * 1e3});
+      return out;
+    };
+    sum.hinges = to_summary(monitor.hinges_now());
     if (has_loading) {
       sum.peak_load_kN = s.peak_load() * 1e-3;
       sum.displacement_at_peak_mm = s.displacement_at_peak() * 1e3;
+      sum.hinges_at_peak = to_summary(monitor.hinges_at_peak());
+      if (monitor.first_damage_load()) sum.first_damage_load_kN = *monitor.first_damage_load() * 1e-3;
+      if (monitor.first_fill_damage_load()) sum.first_fill_damage_load_kN = *monitor.first_fill_damage_load() * 1e-3;
     }
     sum.remaps = s.remaps();
     sum.rebuilds = d.rebuilds();

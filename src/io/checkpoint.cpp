@@ -164,6 +164,7 @@ void write_checkpoint(const Checkpoint& ck, const std::string& path) {
     put(h, "/stages/final_ratio", st_ratio);
     const std::string tx = joined(st_text);
     put(h, "/stages/text", std::vector<std::uint8_t>(tx.begin(), tx.end()));
+    put(h, "/monitor", ck.monitor);
     if (H5Fflush(h, H5F_SCOPE_GLOBAL) < 0) throw RunError("cannot flush checkpoint '" + tmp + "'");
   }
   if (std::rename(tmp.c_str(), path.c_str()) != 0) throw RunError("cannot rename '" + tmp + "' to '" + path + "'");
@@ -246,6 +247,7 @@ Checkpoint read_checkpoint(const std::string& path) {
     }
     ck.done_stages.push_back(r);
   }
+  if (H5Lexists(h, "/monitor", H5P_DEFAULT) > 0) ck.monitor = get<double>(h, "/monitor", length(h, "/monitor", path), path);
   return ck;
 }
 

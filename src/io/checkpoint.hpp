@@ -22,6 +22,9 @@ struct Checkpoint {
   std::int64_t stage_index = 0;  // stage to continue
   std::int64_t stage_step = 0;   // steps of that stage already done
   std::vector<StageResult> done_stages;
+  // Opaque state of the run's LoadingMonitor (src/parallel/loading_monitor.hpp); optional in the
+  // file (absent in older checkpoints: empty).
+  std::vector<double> monitor;
 };
 
 // Copies the state of `m` (a global model, gid == index) into `ck`.

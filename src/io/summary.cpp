@@ -53,13 +53,26 @@ std::string summary_json(const RunSummary& s) {
   o << "  \"peak_load_kN\": " << optional_number(s.peak_load_kN) << ",\n";
   o << "  \"displacement_at_peak_mm\": " << optional_number(s.displacement_at_peak_mm) << ",\n";
   o << "  \"max_displacement_mm\": " << optional_number(s.max_displacement_mm) << ",\n";
-  o << "  \"hinges\": [";
-  for (std::size_t k = 0; k < s.hinges.size(); ++k)
-    o << (k ? ", " : "") << "{\"joint\": " << quoted(s.hinges[k].joint) << ", \"x_m\": " << number(s.hinges[k].x_m)
-      << ", \"face\": " << quoted(s.hinges[k].face) << "}";
-  o << "],\n";
+  auto hinge_list = [&](const char* key, const std::vector<HingeSummary>& hs) {
+    o << "  \"" << key << "\": [";
+    for (std::size_t k = 0; k < hs.size(); ++k)
+      o << (k ? ",\n    " : "\n    ") << "{\"joint\": " << hs[k].joint << ", \"x_m\": " << number(hs[k].x_m)
+        << ", \"y_m\": " << number(hs[k].y_m) << ", \"face\": " << quoted(hs[k].face)
+        << ", \"opening_mm\": " << number(hs[k].opening_mm) << "}";
+    o << (hs.empty() ? "],\n" : "\n  ],\n");
+  };
+  hinge_list("hinges", s.hinges);
+  hinge_list("hinges_at_peak", s.hinges_at_peak);
+  o << "  \"first_damage_load_kN\": " << optional_number(s.first_damage_load_kN) << ",\n";
+  o << "  \"first_fill_damage_load_kN\": " << optional_number(s.first_fill_damage_load_kN) << ",\n";
   o << "  \"cracked_contacts\": " << optional_number(s.cracked_contacts) << ",\n";
   o << "  \"slipped_contacts\": " << optional_number(s.slipped_contacts) << ",\n";
+  o << "  \"contacts_by_region\": {";
+  const std::pair<const char*, const RegionCounts*> regions[] = {{"ring", &s.ring}, {"fill", &s.fill}, {"interface", &s.interfaces}};
+  for (std::size_t k = 0; k < 3; ++k)
+    o << (k ? ", " : "") << "\"" << regions[k].first << "\": {\"contacts\": " << regions[k].second->contacts
+      << ", \"cracked\": " << regions[k].second->cracked << ", \"slipped\": " << regions[k].second->slipped << "}";
+  o << "},\n";
   o << "  \"gridpoints\": " << s.gridpoints << ",\n";
   o << "  \"zones\": " << s.zones << ",\n";
   o << "  \"contacts\": " << s.contacts << ",\n";

@@ -16,9 +16,15 @@ struct StageSummary {
 };
 
 struct HingeSummary {
-  std::string joint;
-  double x_m = 0;
-  std::string face;
+  int joint = -1;          // ring joint index (archdem::Hinge::joint: 0 = springing next to the first voussoir)
+  double x_m = 0, y_m = 0; // pivot position, m
+  std::string face;        // "intrados" or "extrados": the face the joint pivots about
+  double opening_mm = 0;   // largest opening at the other face, mm
+};
+
+// Contact failure counts of one region (src/parallel/loading_monitor.hpp, ContactRegion).
+struct RegionCounts {
+  std::int64_t contacts = 0, cracked = 0, slipped = 0;
 };
 
 struct RunSummary {
@@ -30,8 +36,12 @@ struct RunSummary {
   std::optional<double> peak_load_kN;            // full width; none without a loading stage
   std::optional<double> displacement_at_peak_mm;
   std::optional<double> max_displacement_mm;
-  std::vector<HingeSummary> hinges;
+  std::vector<HingeSummary> hinges;          // at the end of the run
+  std::vector<HingeSummary> hinges_at_peak;  // at the ratio check with the peak load
+  std::optional<double> first_damage_load_kN;       // first ring joint cracked or slipped in loading
+  std::optional<double> first_fill_damage_load_kN;  // first fill zone yielded or cell joint failed
   std::optional<std::int64_t> cracked_contacts, slipped_contacts;
+  RegionCounts ring, fill, interfaces;
   std::int64_t gridpoints = 0, zones = 0, contacts = 0;
   // Parallel run facts.
   std::int64_t remaps = 0, rebuilds = 0, edge_cut = 0;

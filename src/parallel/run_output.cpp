@@ -6,6 +6,7 @@
 
 #include "archdem/solver.hpp"
 #include "io/results_writer.hpp"
+#include "parallel/loading_monitor.hpp"
 #include "parallel/decomposition.hpp"
 #include "parallel/mpi_communicator.hpp"
 
@@ -14,17 +15,24 @@ namespace archdem {
 RunCounts count_run(const Decomposition& d, MpiCommunicator& comm) {
   Decomposition& dd = const_cast<Decomposition&>(d);
   const Model& m = dd.local().model;
-  std::int64_t n[3] = {0, 0, 0};
+  // n[0..2]: all contacts, cracked, slipped; then the same for each region.
+  std::int64_t n[12] = {};
   for (Index i : d.reported_contacts()) {
-    ++n[0];
-    if (m.contacts.state[i] & kContactTension) ++n[1];
-    if (m.contacts.state[i] & kContactSlipPast) ++n[2];
+    const int r = 3 + 3 * static_cast<int>(contact_region(m.blocks.kind[m.contacts.block_a[i]], m.blocks.kind[m.contacts.block_b[i]]));
+    for (int o : {0, r}) {
+      ++n[o];
+      if (m.contacts.state[i] & kContactTension) ++n[o + 1];
+      if (m.contacts.state[i] & kContactSlipPast) ++n[o + 2];
+    }
   }
   comm.sum(n);
   double umax = 0;
   for (Index i : d.reported_gridpoints()) umax = std::max(umax, std::hypot(m.gp.ux[i], m.gp.uy[i]));
   comm.max(std::span<double>(&umax, 1));
-  return {n[0], n[1], n[2], umax};
+  RunCounts out{n[0], n[1], n[2], umax};
+  for (int r = 0; r < 3; ++r)
+    for (int k = 0; k < 3; ++k) out.region[r][k] = n[3 + 3 * r + k];
+  return out;
 }
 
 void write_mesh(ResultsWriter& w, Decomposition& d) {

@@ -15,6 +15,9 @@ struct RunCounts {
   std::int64_t cracked = 0;   // opened in tension at some time (kContactTension)
   std::int64_t slipped = 0;   // slipped at some time (kContactSlipPast)
   double max_displacement = 0;  // largest |u| of any gridpoint, m
+  // By region (ContactRegion of src/parallel/loading_monitor.hpp: ring, fill, interface):
+  // contacts, cracked, slipped.
+  std::int64_t region[3][3] = {};
 };
 
 RunCounts count_run(const Decomposition& d, MpiCommunicator& comm);

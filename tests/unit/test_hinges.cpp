@@ -1,0 +1,198 @@
+// Hinge detection (find_hinges, src/solver/hinges.cpp) on a synthetic voussoir arch: the arch of
+// verification 8 (16 voussoirs, semicircle R = 2 m, t = 0.4 m, on two springing blocks) with joints
+// opened by rigid rotations of the blocks on one side about a point near one face of the joint. The
+// rotated part moves as a rigid body, so only the chosen joints change: each must come out as a hinge
+// with its joint index, the face it pivots about and the pivot's x; the untouched arch has none.
+#include <gtest/gtest.h>
+
+#include <algorithm>
+#include <cmath>
+#include <numeric>
+
+#include "archdem/contact_detection.hpp"
+#include "archdem/hinges.hpp"
+#include "archdem/kernels.hpp"
+#include "parallel/loading_monitor.hpp"
+#include "verification/support.hpp"
+
+using namespace archdem;
+using namespace archdem::testing;
+
+namespace {
+
+constexpr int kVoussoirs = 16;
+constexpr double kR = 2.0, kT = 0.4, kRi = kR - kT / 2, kRe = kR + kT / 2;
+double joint_angle(int j) { return kPi * j / kVoussoirs; }  // joint j lies between voussoirs j-1 and j
+
+// Blocks 0..15 voussoirs (voussoir k from angle pi k/16 to pi (k+1)/16), 16 the springing under
+// voussoir 0 (x > 0), 17 the springing under voussoir 15.
+Model arch() {
+  Model m;
+  m.rounding = 0.004;
+  m.zone_materials.push_back({ZoneLaw::Elastic, 2000.0, 4.14e9, 0.3});
+  add_joint(m, 35e9, 7e9, 30.0, 0.05e6, 0.05e6, 30.0, InterfaceKind::Mortar);
+  for (int k = 0; k < kVoussoirs; ++k) {
+    const double a0 = joint_angle(k), a1 = joint_angle(k + 1);
+    add_quad_block(m, {{{kRi * std::cos(a0), kRi * std::sin(a0)}, {kRe * std::cos(a0), kRe * std::sin(a0)},
+                        {kRe * std::cos(a1), kRe * std::sin(a1)}, {kRi * std::cos(a1), kRi * std::sin(a1)}}},
+                   2, 2, BlockKind::Voussoir, 0);
+  }
+  add_rect_block(m, kRi - 0.2, -0.4, kRe + 0.2, 0.0, 4, 2, BlockKind::Abutment, 0);
+  add_rect_block(m, -kRe - 0.2, -0.4, -kRi + 0.2, 0.0, 4, 2, BlockKind::Abutment, 0);
+  detect_contacts(m, true);
+  return m;
+}
+
+// Blocks on the far side of joint j (towards the springing under voussoir 15).
+bool beyond(const Model& m, Index b, int j) {
+  return (m.blocks.kind[b] == BlockKind::Voussoir && b >= j) || b == kVoussoirs + 1;
+}
+
+// Rotates every gridpoint of the blocks beyond joint j by theta (counter-clockwise) about the point
+// at radius r on the (current) line of joint j. theta > 0 with r near the intrados opens the joint
+// at the extrados; theta < 0 with r near the extrados opens it at the intrados.
+void open_joint(Model& m, int j, double r, double theta, double& px, double& py) {
+  px = r * std::cos(joint_angle(j));
+  py = r * std::sin(joint_angle(j));
+  for (std::size_t i = 0; i < m.gp.size(); ++i) {
+    if (!beyond(m, m.gp.block[i], j)) continue;
+    const double dx = m.gp.x[i] - px, dy = m.gp.y[i] - py;
+    m.gp.x[i] = px + std::cos(theta) * dx - std::sin(theta) * dy;
+    m.gp.y[i] = py + std::sin(theta) * dx + std::cos(theta) * dy;
+  }
+}
+
+// Contact geometry and forces of the moved geometry (zero velocities: the normal force is the total
+// f_n = k_n (g_ref - g) L, with the tension cut-off; the shear force stays zero).
+void settle_contacts(Model& m) {
+  update_contact_geometry(m);
+  std::fill(m.gp.fx.begin(), m.gp.fx.end(), 0.0);
+  std::fill(m.gp.fy.begin(), m.gp.fy.end(), 0.0);
+  contact_forces(m, 1e-6, {});
+}
+
+// Rotation angle: 1 mm of opening over the 0.38 m between the pivot and the open face.
+constexpr double kDelta = 0.02;  // pivot 2 cm inside the closed face, so that face stays in compression
+constexpr double kTheta = 1e-3 / (kT - kDelta);
+
+}  // namespace
+
+TEST(Hinges, RingJointsInOrderAlongTheRing) {
+  const Model m = arch();
+  const auto joints = ring_joints(m);
+  ASSERT_EQ(joints.size(), static_cast<std::size_t>(kVoussoirs + 1));
+  EXPECT_EQ(joints.front().block_lo, 0);                 // springing under voussoir 0
+  EXPECT_EQ(joints.front().block_hi, kVoussoirs);
+  for (int j = 1; j < kVoussoirs; ++j) {
+    EXPECT_EQ(joints[j].block_lo, j - 1);
+    EXPECT_EQ(joints[j].block_hi, j);
+  }
+  EXPECT_EQ(joints.back().block_lo, kVoussoirs - 1);     // springing under voussoir 15
+  EXPECT_EQ(joints.back().block_hi, kVoussoirs + 1);
+}
+
+TEST(Hinges, UntouchedArchHasNone) {
+  Model m = arch();
+  settle_contacts(m);
+  EXPECT_TRUE(find_hinges(m).empty());
+}
+
+struct OneJoint {
+  int joint;
+  bool open_at_intrados;
+};
+class HingeAtJoint : public ::testing::TestWithParam<OneJoint> {};
+
+TEST_P(HingeAtJoint, IndexFaceAndPosition) {
+  const auto [j, open_in] = GetParam();
+  Model m = arch();
+  double px, py;
+  open_joint(m, j, open_in ? kRe - kDelta : kRi + kDelta, open_in ? -kTheta : kTheta, px, py);
+  settle_contacts(m);
+  const auto hinges = find_hinges(m);
+  ASSERT_EQ(hinges.size(), 1u);
+  const Hinge& h = hinges[0];
+  EXPECT_EQ(h.joint, j);
+  EXPECT_EQ(h.face, open_in ? "extrados" : "intrados");
+  // The pivot is the ring gridpoint of the closed face: x = r cos(angle) with r the face radius. The
+  // gridpoint moved with the rotation by at most theta * kDelta (5e-5 m) if it is on the rotated side.
+  const double r_face = open_in ? kRe : kRi;
+  EXPECT_NEAR(h.x, r_face * std::cos(joint_angle(j)), kTheta * kDelta + 1e-9);
+  EXPECT_NEAR(h.y, r_face * std::sin(joint_angle(j)), kTheta * kDelta + 1e-9);
+  // Opening at the open face: the face moved theta * (distance to the pivot) = 1 mm. The contact gap
+  // is measured between rounded features: where two voussoir corners face each other (corner-corner
+  // contact) it is the distance of the rounding arcs, whose centres lie d = 4 mm inside the corners,
+  // and that differs from the corner separation by about 1 % here (measured 0.9895 mm; exact 1 mm on
+  // the flat springing blocks). 2 % bounds this, far below the 10x margin over min_opening (0.1 mm).
+  EXPECT_NEAR(h.opening, 1e-3, 2e-5);
+  EXPECT_GE(h.open_fraction, 0.5);
+}
+
+INSTANTIATE_TEST_SUITE_P(Joints, HingeAtJoint,
+                         ::testing::Values(OneJoint{0, false}, OneJoint{0, true}, OneJoint{5, true},
+                                           OneJoint{5, false}, OneJoint{11, true}, OneJoint{16, false}));
+
+TEST(Hinges, TwoHingesInRingOrder) {
+  // Joint 3 opens at the intrados, joint 12 at the extrados: the sequence of a hinged arch.
+  Model m = arch();
+  double p1x, p1y, p2x, p2y;
+  open_joint(m, 3, kRe - kDelta, -kTheta, p1x, p1y);
+  // Second rotation about joint 12's pivot where the first rotation put it (blocks 12.. moved with it).
+  const double a12 = joint_angle(12), r2 = kRi + kDelta;
+  const double qx = r2 * std::cos(a12) - p1x, qy = r2 * std::sin(a12) - p1y;
+  p2x = p1x + std::cos(-kTheta) * qx - std::sin(-kTheta) * qy;
+  p2y = p1y + std::sin(-kTheta) * qx + std::cos(-kTheta) * qy;
+  for (std::size_t i = 0; i < m.gp.size(); ++i) {
+    if (!beyond(m, m.gp.block[i], 12)) continue;
+    const double dx = m.gp.x[i] - p2x, dy = m.gp.y[i] - p2y;
+    m.gp.x[i] = p2x + std::cos(kTheta) * dx - std::sin(kTheta) * dy;
+    m.gp.y[i] = p2y + std::sin(kTheta) * dx + std::cos(kTheta) * dy;
+  }
+  settle_contacts(m);
+  const auto hinges = find_hinges(m);
+  ASSERT_EQ(hinges.size(), 2u);
+  EXPECT_EQ(hinges[0].joint, 3);
+  EXPECT_EQ(hinges[0].face, "extrados");
+  EXPECT_EQ(hinges[1].joint, 12);
+  EXPECT_EQ(hinges[1].face, "intrados");
+  // Joint 12's pivot moved with the first rotation: theta * distance from joint 3's pivot (< 4.4 m).
+  EXPECT_NEAR(hinges[1].x, kRi * std::cos(a12), kTheta * 2 * kRe + 1e-6);
+}
+
+TEST(Hinges, RecordsFromAnyRankSplitGiveTheSameHinges) {
+  // summary.json evaluates find_hinges on ring-contact records gathered from all ranks: the records
+  // arrive in rank order, not key order. Any order must give the serial answer bit for bit.
+  Model m = arch();
+  double px, py;
+  open_joint(m, 7, kRe - kDelta, -kTheta, px, py);
+  settle_contacts(m);
+  const auto direct = find_hinges(m);
+  ASSERT_EQ(direct.size(), 1u);
+  std::vector<Index> all(m.contacts.size());
+  std::iota(all.begin(), all.end(), 0);
+  std::reverse(all.begin(), all.end());
+  // Two "ranks": odd contacts first, then even ones, each in reverse order.
+  std::vector<Index> shuffled;
+  for (int parity : {1, 0})
+    for (Index i : all)
+      if (i % 2 == parity) shuffled.push_back(i);
+  const auto records = pack_ring_contacts(m, shuffled);
+  // Every ring contact packed once: the arch has no other contacts.
+  EXPECT_EQ(records.size(), m.contacts.size() * kRingRecordSize);
+  const auto via_records = hinges_from_ring_records(records, m.blocks.kind);
+  ASSERT_EQ(via_records.size(), 1u);
+  EXPECT_EQ(via_records[0].joint, direct[0].joint);
+  EXPECT_EQ(via_records[0].face, direct[0].face);
+  EXPECT_EQ(via_records[0].x, direct[0].x);
+  EXPECT_EQ(via_records[0].opening, direct[0].opening);
+}
+
+TEST(Hinges, ContactRegions) {
+  EXPECT_EQ(contact_region(BlockKind::Voussoir, BlockKind::Voussoir), ContactRegion::Ring);
+  EXPECT_EQ(contact_region(BlockKind::Abutment, BlockKind::Voussoir), ContactRegion::Ring);
+  EXPECT_EQ(contact_region(BlockKind::Cell, BlockKind::Cell), ContactRegion::Fill);
+  EXPECT_EQ(contact_region(BlockKind::Fill, BlockKind::Cell), ContactRegion::Fill);
+  EXPECT_EQ(contact_region(BlockKind::Voussoir, BlockKind::Fill), ContactRegion::Interface);
+  EXPECT_EQ(contact_region(BlockKind::Platen, BlockKind::Fill), ContactRegion::Interface);
+  EXPECT_EQ(contact_region(BlockKind::Abutment, BlockKind::Cell), ContactRegion::Interface);
+}
