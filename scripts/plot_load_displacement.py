@@ -1,0 +1,113 @@
+#!/usr/bin/python3
+"""Load-displacement curves of archdem runs (platen load for the full width against the platen's
+downward displacement during the loading stage), with the Prestwood experiment (228 kN, Page 1987)
+and the paper's single-block model (219 kN) marked.
+
+    scripts/plot_load_displacement.py RUN_DIR [RUN_DIR ...] -o load-displacement.png [--label NAME ...]
+
+RUN_DIR is an archdem-mpi output folder (results.h5 and summary.json). Used by scripts/study.py.
+"""
+import argparse
+import json
+import pathlib
+
+import h5py
+import numpy as np
+
+EXPERIMENT_KN = 228.0
+PAPER_KN = 219.0
+
+
+def loading_curve(run_dir):
+    """(displacement mm, load kN, peak index) of the last loading stage of a run."""
+    run_dir = pathlib.Path(run_dir)
+    summ = json.loads((run_dir / "summary.json").read_text())
+    with h5py.File(run_dir / "results.h5", "r") as f:
+        h = f["histories"]
+        step = h["step"][()]
+        load = h["platen_reaction"][()] * 1e-3
+        uy = h["platen_uy"][()]
+    # The loading stage is the last stage; its steps follow those of the stages before it.
+    stages = summ.get("stages", [])
+    start = sum(s["steps"] for s in stages[:-1]) if len(stages) > 1 else 0
+    sel = step > start
+    disp = -uy[sel] * 1e3
+    load = load[sel]
+    peak = int(np.argmax(load)) if load.size else -1
+    return disp, load, peak
+
+
+def plot_runs(runs, out, title="", mark_reference=True):
+    """runs: list of (label, run_dir)."""
+    import matplotlib
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+    fig, ax = plt.subplots(figsize=(7, 4.5))
+    for label, d in runs:
+        try:
+            disp, load, peak = loading_curve(d)
+        except (OSError, KeyError) as e:
+            print(f"{d}: no curve ({e})")
+            continue
+        if not load.size:
+            continue
+        line, = ax.plot(disp, load, lw=1.2, label=f"{label} ({load[peak]:.0f} kN)")
+        ax.plot(disp[peak], load[peak], "o", ms=4, color=line.get_color())
+    if mark_reference:
+        ax.axhline(EXPERIMENT_KN, color="k", ls="--", lw=0.9, label=f"experiment {EXPERIMENT_KN:.0f} kN")
+        ax.axhline(PAPER_KN, color="0.5", ls=":", lw=0.9, label=f"paper, model 1 {PAPER_KN:.0f} kN")
+    ax.set_xlabel("platen displacement (mm)")
+    ax.set_ylabel("load, full width (kN)")
+    ax.set_xlim(left=0)
+    ax.set_ylim(bottom=0)
+    ax.grid(alpha=0.3)
+    ax.set_title(title)
+    ax.legend(fontsize=8, loc="lower right")
+    fig.tight_layout()
+    fig.savefig(out, dpi=150)
+    plt.close(fig)
+
+
+def plot_peak_vs_parameter(points, parameter, out, title=""):
+    """points: list of (value, peak kN); value in SI units (cell sizes in m are shown in cm)."""
+    import matplotlib
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+    pts = sorted(points)
+    x = np.array([p[0] for p in pts])
+    y = np.array([p[1] for p in pts])
+    xlabel = parameter
+    if parameter.endswith("cell_size") or parameter.endswith("zone_size"):
+        x, xlabel = x * 100, f"{parameter} (cm)"
+    fig, ax = plt.subplots(figsize=(6, 4))
+    ax.plot(x, y, "o-")
+    ax.axhline(EXPERIMENT_KN, color="k", ls="--", lw=0.9, label="experiment 228 kN")
+    ax.axhline(PAPER_KN, color="0.5", ls=":", lw=0.9, label="paper, model 1 219 kN")
+    ax.set_xlabel(xlabel)
+    ax.set_ylabel("peak load (kN)")
+    ax.grid(alpha=0.3)
+    ax.set_title(title)
+    ax.legend(fontsize=8)
+    fig.tight_layout()
+    fig.savefig(out, dpi=150)
+    plt.close(fig)
+
+
+def main():
+    ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
+    ap.add_argument("runs", nargs="+", help="archdem-mpi output folders")
+    ap.add_argument("-o", "--output", default="load-displacement.png")
+    ap.add_argument("--label", action="append", default=[], help="legend label per run (default: folder)")
+    ap.add_argument("--title", default="")
+    a = ap.parse_args()
+    labels = a.label + [pathlib.Path(r).resolve().name for r in a.runs[len(a.label):]]
+    plot_runs(list(zip(labels, a.runs)), a.output, a.title)
+    for lab, r in zip(labels, a.runs):
+        disp, load, peak = loading_curve(r)
+        if load.size:
+            print(f"{lab}: peak {load[peak]:.1f} kN at {disp[peak]:.2f} mm")
+    print(f"wrote {a.output}")
+
+
+if __name__ == "__main__":
+    main()
