@@ -226,7 +226,10 @@ def run_logged(cmd, log, prefix, env=None):
     """Runs cmd, copying its output to the log file and to the terminal (progress lines included)."""
     with open(log, "ab") as lf:
         lf.write(("\n$ " + " ".join(shlex.quote(str(c)) for c in cmd) + "\n").encode())
-        p = subprocess.Popen([str(c) for c in cmd], stdout=subprocess.PIPE, stderr=subprocess.STDOUT, env=env)
+        # Own session: a Ctrl-C at the terminal reaches only this script, which passes one SIGTERM on
+        # (Open MPI's mpirun may abort hard on a second signal).
+        p = subprocess.Popen([str(c) for c in cmd], stdout=subprocess.PIPE, stderr=subprocess.STDOUT, env=env,
+                             start_new_session=True)
         try:
             while True:
                 chunk = p.stdout.read1(4096) if hasattr(p.stdout, "read1") else p.stdout.read(4096)
@@ -238,10 +241,8 @@ def run_logged(cmd, log, prefix, env=None):
                 sys.stdout.write(text.replace("\r", "\r" + prefix) if "\r" in text else text)
                 sys.stdout.flush()
         except KeyboardInterrupt:
-            # On Ctrl-C mpirun got the SIGINT too; a SIGTERM sent to us alone is passed on. Either
-            # way archdem-mpi writes a checkpoint at its next ratio check and stops.
-            if TERMINATED:
-                p.send_signal(signal.SIGTERM)
+            # archdem-mpi writes a checkpoint at its next ratio check and stops (exit 5).
+            p.send_signal(signal.SIGTERM)
             print(f"\n{prefix}interrupted: waiting for the checkpoint ...")
             for chunk in iter(lambda: p.stdout.read(4096), b""):
                 lf.write(chunk)
@@ -495,12 +496,7 @@ def main(argv=None):
     return 0 if all(s == "done" for s in states.values()) else 1
 
 
-TERMINATED = False
-
-
 def on_sigterm(signum, frame):
-    global TERMINATED
-    TERMINATED = True
     raise KeyboardInterrupt
 
 
