@@ -25,8 +25,11 @@ struct RingJoint {
 std::vector<RingJoint> ring_joints(const Model& m);
 
 // A joint is a hinge when at least `min_open_fraction` of its length, counted from one face, is open
-// (carries no compression) and the opening there exceeds `min_opening` (m). Consecutive hinge joints
-// pivoting about the same face are one hinge (the one opening most).
-std::vector<Hinge> find_hinges(const Model& m, double min_open_fraction = 0.5, double min_opening = 1e-4);
+// (carries no compression) and the opening there exceeds `min_opening` (m). Hinge joints pivoting
+// about the same face at most `merge_within` joints apart, with no hinge about the other face between
+// them, are one hinge (the one opening most): a hinge spread over a few joints (docs/validation.md).
+// merge_within = 1 merges only consecutive joints.
+std::vector<Hinge> find_hinges(const Model& m, double min_open_fraction = 0.5, double min_opening = 1e-4,
+                               int merge_within = 3);
 
 }  // namespace archdem

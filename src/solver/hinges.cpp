@@ -42,7 +42,7 @@ std::vector<RingJoint> ring_joints(const Model& m) {
   return out;
 }
 
-std::vector<Hinge> find_hinges(const Model& m, double min_open_fraction, double min_opening) {
+std::vector<Hinge> find_hinges(const Model& m, double min_open_fraction, double min_opening, int merge_within) {
   const std::vector<RingJoint> joints = ring_joints(m);
   const Contacts& c = m.contacts;
   const Gridpoints& p = m.gp;
@@ -108,7 +108,8 @@ std::vector<Hinge> find_hinges(const Model& m, double min_open_fraction, double 
   }
   std::vector<Hinge> out;
   for (const Hinge& h : raw) {
-    if (!out.empty() && out.back().face == h.face && h.joint == out.back().joint + 1) {
+    // out.back() is the last hinge found so far, so there is no hinge of the other face between the two.
+    if (!out.empty() && out.back().face == h.face && h.joint - out.back().joint <= merge_within) {
       if (h.opening > out.back().opening) out.back() = h;
       continue;
     }

@@ -159,6 +159,58 @@ TEST(Hinges, TwoHingesInRingOrder) {
   EXPECT_NEAR(hinges[1].x, kRi * std::cos(a12), kTheta * 2 * kRe + 1e-6);
 }
 
+// Rotates the blocks beyond joint j about the point at radius r on joint j's line as it lies now:
+// the reference point moved with the earlier rotations, so it is taken from joint j's intrados corner
+// gridpoint direction (the line through the current positions of the two face gridpoints of voussoir j).
+void open_joint_now(Model& m, int j, double r, double theta) {
+  // Voussoir j's corners on joint j: the gridpoints of block j nearest the reference face points.
+  auto current = [&](double rr) {
+    const double x0 = rr * std::cos(joint_angle(j)), y0 = rr * std::sin(joint_angle(j));
+    Index best = -1;
+    double dbest = 1e30;
+    for (std::size_t i = 0; i < m.gp.size(); ++i) {
+      if (m.gp.block[i] != j) continue;
+      const double d = std::hypot(m.gp.x0[i] - x0, m.gp.y0[i] - y0);
+      if (d < dbest) { dbest = d; best = static_cast<Index>(i); }
+    }
+    return std::array<double, 2>{m.gp.x[best], m.gp.y[best]};
+  };
+  const auto pi = current(kRi), pe = current(kRe);
+  const double s = (r - kRi) / kT;
+  const double px = pi[0] + s * (pe[0] - pi[0]), py = pi[1] + s * (pe[1] - pi[1]);
+  for (std::size_t i = 0; i < m.gp.size(); ++i) {
+    if (!beyond(m, m.gp.block[i], j)) continue;
+    const double dx = m.gp.x[i] - px, dy = m.gp.y[i] - py;
+    m.gp.x[i] = px + std::cos(theta) * dx - std::sin(theta) * dy;
+    m.gp.y[i] = py + std::sin(theta) * dx + std::cos(theta) * dy;
+  }
+}
+
+TEST(Hinges, SameFaceJointsCloseTogetherAreOneHinge) {
+  // Joints 5 and 7 both open at the intrados (1 mm and 1.5 mm), with no hinge about the other face
+  // between them: one hinge spread over three joints, reported at the joint opening most (7). With
+  // merge_within = 1 (only consecutive joints merge) they are two hinges.
+  Model m = arch();
+  open_joint_now(m, 5, kRe - kDelta, -kTheta);
+  open_joint_now(m, 7, kRe - kDelta, -1.5 * kTheta);
+  settle_contacts(m);
+  const auto merged = find_hinges(m);
+  ASSERT_EQ(merged.size(), 1u);
+  EXPECT_EQ(merged[0].joint, 7);
+  EXPECT_EQ(merged[0].face, "extrados");
+  EXPECT_NEAR(merged[0].opening, 1.5e-3, 3e-5);  // tolerance as in IndexFaceAndPosition, scaled
+  const auto apart = find_hinges(m, 0.5, 1e-4, 1);
+  ASSERT_EQ(apart.size(), 2u);
+  EXPECT_EQ(apart[0].joint, 5);
+  EXPECT_EQ(apart[1].joint, 7);
+  // Joints 4 apart are two hinges with the default merge_within = 3.
+  Model far = arch();
+  open_joint_now(far, 3, kRe - kDelta, -kTheta);
+  open_joint_now(far, 7, kRe - kDelta, -kTheta);
+  settle_contacts(far);
+  EXPECT_EQ(find_hinges(far).size(), 2u);
+}
+
 TEST(Hinges, RecordsFromAnyRankSplitGiveTheSameHinges) {
   // summary.json evaluates find_hinges on ring-contact records gathered from all ranks: the records
   // arrive in rank order, not key order. Any order must give the serial answer bit for bit.
