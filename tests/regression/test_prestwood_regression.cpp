@@ -1,0 +1,120 @@
+// Regression: a fast Prestwood variant (tests/regression/prestwood-regression.toml: the default case,
+// single Mohr-Coulomb fill block with h = 0.2 m zones, platen at 2.5 mm/s, stop at 25 mm of travel
+// or a 20 % load drop) is built with archdem-build and run with archdem-mpi on one rank; its
+// summary.json must keep the behaviour measured on feat/valid: the peak load within a stated band of
+// the stored reference, the peak passed, and a four-hinge mechanism with one hinge near the platen
+// (docs/validation.md, "Regression test").
+//
+// This is not a validation against the experiment (coarse mesh, 2.5 x the paper's rate); it keeps
+// the engine's answer on the real bridge from drifting unnoticed. About 617 000 steps: 5 min at
+// 2000 steps/s.
+#include <gtest/gtest.h>
+
+#include <algorithm>
+#include <cmath>
+#include <cstdlib>
+#include <filesystem>
+#include <fstream>
+#include <regex>
+#include <sstream>
+#include <string>
+#include <vector>
+
+namespace {
+
+// Reference: measured on feat/valid (the commit adding this test), serial, Release build, GCC 12.
+constexpr double kReferencePeakKN = 302.1;
+constexpr double kReferenceDispAtPeakMM = 13.6;
+constexpr double kTravelMM = 25.0;  // max_displacement of the loading stage
+// Tolerance on the peak: 5 %. The run is deterministic (bitwise the same on one build for any rank
+// count), so the band only has to absorb round-off differences between compilers and flags, which
+// change the contact chatter near the peak. The load carries that chatter: sampled every 100 steps
+// the top of the curve reads 292 kN where the every-10-steps peak is 302 kN, so a different rounding
+// path can move the peak by about 3 %. Anything beyond 5 % is a change of the physics (contact law,
+// damping, loading, geometry) and must come with a new reference and a note in docs/validation.md.
+// The displacement at the peak sits on a flat top of the curve (282-292 kN from 8.7 to 13.5 mm), so
+// its band is wider (25 %).
+constexpr double kPeakTolerance = 0.05;
+constexpr double kDispTolerance = 0.25;
+constexpr double kPlatenX = 0.75 * 6.550;  // platen centre, m (description: position 0.75 of the span)
+constexpr double kNearPlaten = 0.75;       // m: within 0.75 m (about 1/9 of the span) of the platen centre
+
+std::string read_file(const std::filesystem::path& p) {
+  std::ifstream f(p);
+  std::stringstream s;
+  s << f.rdbuf();
+  return s.str();
+}
+
+double json_number(const std::string& json, const std::string& key) {
+  const std::regex re("\"" + key + "\": (-?[0-9.eE+-]+)");
+  std::smatch m;
+  if (!std::regex_search(json, m, re)) return NAN;
+  return std::stod(m[1]);
+}
+
+struct HingeOut {
+  int joint;
+  double x;
+  std::string face;
+};
+
+std::vector<HingeOut> json_hinges(const std::string& json, const std::string& key) {
+  std::vector<HingeOut> out;
+  const auto start = json.find("\"" + key + "\": [");
+  if (start == std::string::npos) return out;
+  const auto end = json.find(']', start);
+  const std::string list = json.substr(start, end - start);
+  const std::regex re(R"re(\{"joint": (-?[0-9]+), "x_m": (-?[0-9.eE+-]+), "y_m": [^,]+, "face": "([a-z]+)")re");
+  for (std::sregex_iterator it(list.begin(), list.end(), re), e; it != e; ++it)
+    out.push_back({std::stoi((*it)[1]), std::stod((*it)[2]), (*it)[3]});
+  return out;
+}
+
+}  // namespace
+
+TEST(Prestwood, CoarseCollapseLoadAndMechanism) {
+  namespace fs = std::filesystem;
+  const fs::path dir = fs::path(ARCHDEM_BINARY_DIR) / "regression-prestwood";
+  fs::remove_all(dir);
+  fs::create_directories(dir);
+  const std::string desc = std::string(ARCHDEM_SOURCE_DIR) + "/tests/regression/prestwood-regression.toml";
+  const std::string bin = ARCHDEM_BINARY_DIR;
+  const std::string build = bin + "/archdem-build " + desc + " -o " + (dir / "case.h5").string() + " > " +
+                            (dir / "build.log").string() + " 2>&1";
+  ASSERT_EQ(std::system(build.c_str()), 0) << read_file(dir / "build.log");
+  const std::string run = bin + "/archdem-mpi " + (dir / "case.h5").string() + " -o " + (dir / "run").string() +
+                          " --checkpoint-every 0 > " + (dir / "run.log").string() + " 2>&1";
+  ASSERT_EQ(std::system(run.c_str()), 0) << read_file(dir / "run.log");
+  const std::string json = read_file(dir / "run" / "summary.json");
+  ASSERT_NE(json.find("\"status\": \"ok\""), std::string::npos) << json;
+
+  const double peak = json_number(json, "peak_load_kN");
+  const double disp = json_number(json, "displacement_at_peak_mm");
+  EXPECT_NEAR(peak, kReferencePeakKN, kPeakTolerance * kReferencePeakKN);
+  EXPECT_NEAR(disp, kReferenceDispAtPeakMM, kDispTolerance * kReferenceDispAtPeakMM);
+  EXPECT_LT(disp, 0.8 * kTravelMM) << "the peak must lie well inside the platen travel (peak passed)";
+
+  // The mechanism: the hinges at the peak and at the end of the travel, in ring order, with hinges of
+  // the same face at most 3 joints apart taken as one (as find_hinges does within one state). On this
+  // mesh the four hinges are not open at one instant: at the peak the left springing, left haunch and
+  // platen hinges are, the right-springing one opens after the peak while the haunch hinge spreads
+  // into a zone of small cracks (docs/validation.md, section 5).
+  auto at_peak = json_hinges(json, "hinges_at_peak");
+  const auto at_end = json_hinges(json, "hinges");
+  std::vector<HingeOut> all = at_peak;
+  all.insert(all.end(), at_end.begin(), at_end.end());
+  std::sort(all.begin(), all.end(), [](const HingeOut& a, const HingeOut& b) { return a.joint < b.joint; });
+  std::vector<HingeOut> mech;
+  for (const auto& h : all)
+    if (mech.empty() || mech.back().face != h.face || h.joint - mech.back().joint > 3) mech.push_back(h);
+  std::string list;
+  for (const auto& h : mech) list += std::to_string(h.joint) + h.face.substr(0, 1) + "@" + std::to_string(h.x) + " ";
+  EXPECT_EQ(mech.size(), 4u) << "mechanism: " << list;
+  // A four-hinge mechanism alternates faces along the ring: consecutive hinges pivot about opposite faces.
+  for (std::size_t k = 1; k < mech.size(); ++k) EXPECT_NE(mech[k].face, mech[k - 1].face) << list;
+  // At the peak, one hinge under or next to the platen.
+  bool near = false;
+  for (const auto& h : at_peak) near = near || std::abs(h.x - kPlatenX) <= kNearPlaten;
+  EXPECT_TRUE(near) << "no hinge at the peak within " << kNearPlaten << " m of the platen at x = " << kPlatenX;
+}
