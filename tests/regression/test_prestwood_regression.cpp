@@ -9,6 +9,7 @@
 // the engine's answer on the real bridge from drifting unnoticed. About 617 000 steps: 5 min at
 // 2000 steps/s.
 #include <gtest/gtest.h>
+#include <hdf5.h>
 
 #include <algorithm>
 #include <cmath>
@@ -26,11 +27,16 @@ namespace {
 constexpr double kReferencePeakKN = 302.1;
 constexpr double kReferenceDispAtPeakMM = 13.6;
 constexpr double kTravelMM = 25.0;  // max_displacement of the loading stage
+// The peak of the load averaged over 1 mm of platen travel (histories every 100 steps): the chatter
+// averages out, so this is the robust number; 3 % band (the spike-free top of the curve moves only
+// with the physics).
+constexpr double kReferenceSmoothedPeakKN = 291.9;
+constexpr double kSmoothedTolerance = 0.03;
 // Tolerance on the peak: 5 %. The run is deterministic (bitwise the same on one build for any rank
 // count), so the band only has to absorb round-off differences between compilers and flags, which
-// change the contact chatter near the peak. The load carries that chatter: sampled every 100 steps
-// the top of the curve reads 292 kN where the every-10-steps peak is 302 kN, so a different rounding
-// path can move the peak by about 3 %. Anything beyond 5 % is a change of the physics (contact law,
+// change the contact chatter near the peak. The load carries that chatter: within +-0.8 mm of the
+// peak it ranges over 281-301 kN (mean 287 kN, history every 100 steps), and the peak is the top of
+// one such spike, so a different rounding path can move it by a few per cent. Anything beyond 5 % is a change of the physics (contact law,
 // damping, loading, geometry) and must come with a new reference and a note in docs/validation.md.
 // The displacement at the peak sits on a flat top of the curve (282-292 kN from 8.7 to 13.5 mm), so
 // its band is wider (25 %).
@@ -71,6 +77,36 @@ std::vector<HingeOut> json_hinges(const std::string& json, const std::string& ke
   return out;
 }
 
+std::vector<double> read_history(const std::string& file, const std::string& name) {
+  std::vector<double> v;
+  const hid_t f = H5Fopen(file.c_str(), H5F_ACC_RDONLY, H5P_DEFAULT);
+  if (f < 0) return v;
+  const hid_t d = H5Dopen2(f, ("/histories/" + name).c_str(), H5P_DEFAULT);
+  if (d >= 0) {
+    const hid_t sp = H5Dget_space(d);
+    v.resize(static_cast<std::size_t>(H5Sget_simple_extent_npoints(sp)));
+    if (H5Dread(d, H5T_NATIVE_DOUBLE, H5S_ALL, H5S_ALL, H5P_DEFAULT, v.data()) < 0) v.clear();
+    H5Sclose(sp);
+    H5Dclose(d);
+  }
+  H5Fclose(f);
+  return v;
+}
+
+// Largest mean of the load over `window` m of platen travel among the records from index `first` on
+// (the loading stage), kN.
+double smoothed_peak_kN(const std::vector<double>& load, const std::vector<double>& uy, std::size_t first,
+                        double window) {
+  double best = 0, sum = 0;
+  std::size_t lo = first;
+  for (std::size_t hi = first; hi < load.size(); ++hi) {
+    sum += load[hi];
+    while (uy[lo] - uy[hi] > window) sum -= load[lo++];
+    if (uy[first] - uy[hi] >= window) best = std::max(best, sum / static_cast<double>(hi - lo + 1));
+  }
+  return best * 1e-3;
+}
+
 }  // namespace
 
 TEST(Prestwood, CoarseCollapseLoadAndMechanism) {
@@ -94,6 +130,22 @@ TEST(Prestwood, CoarseCollapseLoadAndMechanism) {
   EXPECT_NEAR(peak, kReferencePeakKN, kPeakTolerance * kReferencePeakKN);
   EXPECT_NEAR(disp, kReferenceDispAtPeakMM, kDispTolerance * kReferenceDispAtPeakMM);
   EXPECT_LT(disp, 0.8 * kTravelMM) << "the peak must lie well inside the platen travel (peak passed)";
+  const std::string results = (dir / "run" / "results.h5").string();
+  const auto load = read_history(results, "platen_reaction"), uy = read_history(results, "platen_uy"),
+             step = read_history(results, "step");
+  ASSERT_FALSE(load.empty());
+  ASSERT_EQ(load.size(), uy.size());
+  ASSERT_EQ(load.size(), step.size());
+  // Loading records: after the gravity stage's steps.
+  std::size_t first = 0;
+  {
+    const std::regex re("\"name\": \"gravity\", \"steps\": ([0-9]+)");
+    std::smatch m;
+    ASSERT_TRUE(std::regex_search(json, m, re)) << json;
+    const double n = std::stod(m[1]);
+    while (first < step.size() && step[first] <= n) ++first;
+  }
+  EXPECT_NEAR(smoothed_peak_kN(load, uy, first, 1e-3), kReferenceSmoothedPeakKN, kSmoothedTolerance * kReferenceSmoothedPeakKN);
 
   // The mechanism: the hinges at the peak and at the end of the travel, in ring order, with hinges of
   // the same face at most 3 joints apart taken as one (as find_hinges does within one state). On this
