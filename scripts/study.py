@@ -402,7 +402,7 @@ cd {cwd}
 
 
 def write_slurm(study_path, study, cases, sdir, args, bindir):
-    slurm = sdir / "slurm"
+    slurm = (sdir / "slurm").resolve()
     slurm.mkdir(parents=True, exist_ok=True)
     (slurm / "logs").mkdir(exist_ok=True)
     script = slurm / f"{study.get('name', sdir.name)}.sbatch"
@@ -446,7 +446,7 @@ def main(argv=None):
     ap.add_argument("--slurm-time", default="24:00:00", help="time limit per array task")
     ap.add_argument("--slurm-parallel", type=int, default=0, help="at most this many tasks at once (0 = no limit)")
     ap.add_argument("--slurm-option", action="append", default=[],
-                    help='extra #SBATCH line, e.g. "--partition=compute" (repeatable)')
+                    help='extra #SBATCH line, written --slurm-option=--partition=compute (repeatable)')
     args = ap.parse_args(argv)
 
     study, cases = expand_study(args.study)
