@@ -1,4 +1,5 @@
 #pragma once
+#include <cmath>
 // The one interface between the solver and inter-rank communication (ExaMiniMD style). The MPI
 // implementation lives in src/parallel/ (the only place that includes <mpi.h>); SerialCommunicator
 // lets the same solver run without MPI. Physics kernels never see this.
@@ -49,10 +50,18 @@ class ExactSum {
     if (a > amax_[q]) amax_[q] = a;
   }
   void agree_scale(Communicator& comm);  // global max -> fixed-point scale (collective)
-  // Pass 2: add a term of quantity q (after agree_scale).
-  void add(int q, double term);
+  // Pass 2: add a term of quantity q (after agree_scale). Inline: it runs per gridpoint per step.
+  void add(int q, double term) { acc_[q] += round_half_away(term * scale_[q]); }
   void finish(Communicator& comm, std::span<double> out);  // collective
  private:
+  // std::llround without the library call: truncate, then step away from zero when the (exact)
+  // fractional part is at least one half. Out of range or NaN: llround itself.
+  static std::int64_t round_half_away(double x) {
+    if (!(x > -9.0e18 && x < 9.0e18)) return std::llround(x);
+    const auto i = static_cast<std::int64_t>(x);
+    const double frac = x - static_cast<double>(i);  // exact: the fraction bits of x
+    return frac >= 0.5 ? i + 1 : (frac <= -0.5 ? i - 1 : i);
+  }
   int n_;
   double headroom_;
   double amax_[kMax] = {};

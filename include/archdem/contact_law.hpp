@@ -22,4 +22,14 @@ struct ContactLawState {
 // (dfs = -ks * dus * length). Details and the failure logic: docs/theory-contacts.md.
 void coulomb_slip(const JointMaterial& j, double length, double overlap, double dus, ContactLawState& s);
 
+// Trigonometric constants of a joint material, computed once per material (not per contact per step).
+struct JointLawConstants {
+  double tan_phi = 0, tan_phi_res = 0, tan_psi = 0;
+};
+JointLawConstants joint_law_constants(const JointMaterial& j);
+
+// The same update with the constants of j precomputed (bitwise the same result).
+void coulomb_slip(const JointMaterial& j, const JointLawConstants& k, double length, double overlap, double dus,
+                  ContactLawState& s);
+
 }  // namespace archdem

@@ -96,15 +96,18 @@ class Solver {
   void record_histories();
   void check_motion(double max_move, Index gp);
   void size_gridpoint_arrays();
-  bool owned(std::size_t i) const {
-    return !hooks_.owns_gridpoint || hooks_.owns_gridpoint(static_cast<Index>(i));
-  }
+  // From a mask refreshed whenever the local model changes (size_gridpoint_arrays): the hot loops
+  // must not call a std::function per gridpoint.
+  bool owned(std::size_t i) const { return owned_mask_.empty() || owned_mask_[i] != 0; }
+  void check_materials() const;
 
   CaseSpec& c_;
   Model& m_;
   Communicator& comm_;
   SolverHooks hooks_;
   std::vector<double> gravity_mass_, inertial_mass_, stiffness_, fmag_, fx_prev_, fy_prev_, uacc_;
+  std::vector<std::uint8_t> owned_mask_;  // empty: every gridpoint is owned (serial)
+  std::vector<double> term_a_, term_b_;    // per-gridpoint terms of the damping sums (one evaluation)
   std::vector<double> unstable_move_;  // per gridpoint: a move per step beyond this is an instability
   double dt_ = 0, time_ = 0, alpha_ = 0, ratio_ = 1, ke_ = 0;
   std::int64_t step_ = 0, remaps_ = 0;

@@ -30,4 +30,22 @@ inline std::uint8_t zone_law(const ZoneMaterial& m, const StrainIncrement& de, S
   return m.law == ZoneLaw::MohrCoulomb ? zone_mohr_coulomb(m, de, s) : zone_elastic(m, de, s);
 }
 
+// Checks a zone material for its law (InputError naming the property, as the laws above do).
+void check_zone_material(const ZoneMaterial& m);
+
+// Constants of a zone law derived from its material once (moduli, N_phi, N_psi, the tension cap...),
+// so that the per-zone update has no trigonometry, no divisions of moduli and no checks. The material
+// must have passed check_zone_material.
+struct ZoneLawConstants {
+  ZoneLaw law = ZoneLaw::Elastic;
+  double lame = 0, two_g = 0;               // elastic: lambda, 2G (as ZoneMaterial computes them)
+  double alpha1 = 0, alpha2 = 0;            // Mohr-Coulomb: K + 4G/3, K - 2G/3
+  double two_shear = 0;                     // 2G
+  double n_phi = 1, n_psi = 1, two_c_sqrt_nphi = 0, sigma_t = 0, alpha_p = 0, sigma_p = 0, cohesion = 0;
+};
+ZoneLawConstants zone_law_constants(const ZoneMaterial& m);
+
+// The laws with precomputed constants: bitwise the same as the material forms above.
+std::uint8_t zone_law(const ZoneLawConstants& k, const StrainIncrement& de, Stress2D& s);
+
 }  // namespace archdem

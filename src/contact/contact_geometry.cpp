@@ -2,6 +2,8 @@
 // the rounded boundary of another block, normal, facing edge, contact type. No allocation.
 #include <algorithm>
 #include <cmath>
+#include <cstdint>
+#include <vector>
 
 #include "contact/contact_geometry.hpp"
 
@@ -70,7 +72,11 @@ void consider_vertex(const Vertex& v, Index k, double px, double py, double max_
     // Flat or reflex vertex (or unrounded convex one): the point itself, vertex normal.
     c.kind = Feature::Vertex;
     const double qx = px - v.x, qy = py - v.y;
-    c.dist = std::sqrt(qx * qx + qy * qy);
+    const double q2 = qx * qx + qy * qy;
+    // Farther than the best so far for certain (the margin covers the rounding of both squares and of
+    // sqrt): the square root and the offer could not change `best`.
+    if (q2 > best.dist * best.dist * (1.0 + 1e-14)) return;
+    c.dist = std::sqrt(q2);
     c.gap = (px - v.x) * v.nx + (py - v.y) * v.ny;
     c.nx = v.nx;
     c.ny = v.ny;
@@ -100,6 +106,8 @@ Vertex vertex_rounding(const Model& m, Index b, Index k, double d) {
   if (v.l1 > 0) {
     v.n1x = by / v.l1;
     v.n1y = -bx / v.l1;
+    v.t1x = bx / v.l1;
+    v.t1y = by / v.l1;
   }
   if (!(v.l0 > 0)) {
     v.n0x = v.n1x;
@@ -122,7 +130,7 @@ Vertex vertex_rounding(const Model& m, Index b, Index k, double d) {
   // Turning angle theta = 180 deg - interior angle, in (0, pi) at a convex vertex of a CCW ring:
   // sin(theta) = t0 x t1, cos(theta) = t0 . t1; theta > eps <=> cos(theta) < cos(eps). No trig calls:
   // this runs for every contact every step.
-  const double t0x = ax / v.l0, t0y = ay / v.l0, t1x = bx / v.l1, t1y = by / v.l1;
+  const double t0x = ax / v.l0, t0y = ay / v.l0, t1x = v.t1x, t1y = v.t1y;
   const double sin_t = t0x * t1y - t0y * t1x, cos_t = t0x * t1x + t0y * t1y;
   static const double cos_eps = std::cos(kFlatTurn);
   if (sin_t > 0 && cos_t < cos_eps) {
@@ -142,10 +150,10 @@ namespace {
 // Flat part of edge k (reduced) between vertices with roundings v0 (start) and v1 (end).
 void consider_segment(const Vertex& v0, const Vertex& v1, Index k, double px, double py, double max_dist,
                       Closest& best) {
-  const double ex = v1.x - v0.x, ey = v1.y - v0.y;
-  const double len = std::sqrt(ex * ex + ey * ey);
+  // v0's outgoing edge is this edge: its length and tangent are the bits a recomputation would give.
+  const double len = v0.l1;
   if (!(len > 0)) return;
-  const double tx = ex / len, ty = ey / len;
+  const double tx = v0.t1x, ty = v0.t1y;
   const double s = (px - v0.x) * tx + (py - v0.y) * ty;
   const double s0 = v0.rounded ? v0.dt : 0.0;
   const double s1 = len - (v1.rounded ? v1.dt : 0.0);
@@ -176,24 +184,12 @@ void consider_edge(const Model& m, Index b, Index k, double px, double py, doubl
   consider_vertex(v1, reduce(k + 1, n), px, py, max_dist, best);
 }
 
+
 namespace {
 
-// Edges k0 .. k0+count-1 of block b with each vertex rounded once (per-step update).
-void consider_window(const Model& m, Index b, Index k0, Index count, double px, double py, double d,
-                     Closest& best) {
-  constexpr Index kMax = 8;
-  const double inf = std::numeric_limits<double>::infinity();
-  const Index n = m.blocks.ring_size(b);
-  Vertex v[kMax + 1];
-  count = std::min(count, kMax);
-  for (Index i = 0; i <= count; ++i) v[i] = vertex_rounding(m, b, k0 + i, d);
-  for (Index i = 0; i < count; ++i) consider_segment(v[i], v[i + 1], reduce(k0 + i, n), px, py, inf, best);
-  for (Index i = 0; i <= count; ++i) consider_vertex(v[i], reduce(k0 + i, n), px, py, inf, best);
-}
-
-}  // namespace
-
-Geometry contact_geometry(const Model& m, Index a, Index ka, Index b, const Closest& c, double d) {
+// Contact geometry with the roundings taken from `vertex(block, local ring index)`.
+template <class VertexOf>
+Geometry geometry_with(const Model& m, Index a, Index ka, Index b, const Closest& c, VertexOf&& vertex) {
   Geometry g;
   g.nx = c.nx;
   g.ny = c.ny;
@@ -201,7 +197,7 @@ Geometry contact_geometry(const Model& m, Index a, Index ka, Index b, const Clos
   const Index corner = ring_at(m, a, ka);
   const double px = m.gp.x[corner], py = m.gp.y[corner];
   if (c.kind == Feature::Arc) {
-    const Vertex va = vertex_rounding(m, a, ka, d);
+    const Vertex& va = vertex(a, ka);
     if (va.rounded) {
       // Corner-corner: both corners rounded, normal along the line of the arc centres.
       g.type = ContactType::CornerCorner;
@@ -221,7 +217,7 @@ Geometry contact_geometry(const Model& m, Index a, Index ka, Index b, const Clos
   Index edge = c.k;
   if (c.kind != Feature::Segment) {
     // Near a vertex: the adjacent edge the corner lies more along.
-    const Vertex vb = vertex_rounding(m, b, c.k, d);
+    const Vertex& vb = vertex(b, c.k);
     const double wx = px - vb.x, wy = py - vb.y;
     const double along_prev = wx * vb.n0x + wy * vb.n0y;
     const double along_next = wx * vb.n1x + wy * vb.n1y;
@@ -239,9 +235,32 @@ Geometry contact_geometry(const Model& m, Index a, Index ka, Index b, const Clos
   return g;
 }
 
+}  // namespace
+
+Geometry contact_geometry(const Model& m, Index a, Index ka, Index b, const Closest& c, double d) {
+  Vertex scratch;
+  return geometry_with(m, a, ka, b, c, [&](Index blk, Index k) -> const Vertex& {
+    scratch = vertex_rounding(m, blk, k, d);
+    return scratch;
+  });
+}
+
 }  // namespace archdem::contact
 
 namespace archdem {
+
+namespace {
+
+// Roundings of the boundary vertices at the current positions, computed at most once per vertex and
+// per call of update_contact_geometry (a vertex is shared by the windows of all contacts on its
+// edges). Indexed by ring position; `stamp` says in which call an entry was computed.
+struct RoundingCache {
+  std::vector<contact::Vertex> vertex;
+  std::vector<std::uint64_t> stamp;
+  std::uint64_t call = 0;
+};
+
+}  // namespace
 
 void update_contact_geometry(Model& m) {
   using namespace contact;
@@ -251,23 +270,58 @@ void update_contact_geometry(Model& m) {
     throw RunError("update_contact_geometry: block ring index not built (call detect_contacts first)");
   const double d = m.rounding;
   const double inf = std::numeric_limits<double>::infinity();
+  // One cache per thread; it grows only when a model with more boundary vertices comes along.
+  static thread_local RoundingCache cache;
+  const std::size_t nring = m.blocks.ring_gp.size();
+  if (cache.stamp.size() < nring) {
+    cache.vertex.resize(nring);
+    cache.stamp.assign(nring, 0);
+  }
+  const std::uint64_t call = ++cache.call;
+  const Index* ring_offset = m.blocks.ring_offset.data();
+  auto vertex = [&](Index blk, Index k) -> const Vertex& {
+    const Index n = ring_offset[blk + 1] - ring_offset[blk];
+    const Index kk = ((k % n) + n) % n;
+    const std::size_t pos = static_cast<std::size_t>(ring_offset[blk] + kk);
+    if (cache.stamp[pos] != call) {
+      cache.vertex[pos] = vertex_rounding(m, blk, kk, d);
+      cache.stamp[pos] = call;
+    }
+    return cache.vertex[pos];
+  };
+  auto whole_ring = [&](Index b, Index n, double px, double py, Closest& best) {
+    for (Index k = 0; k < n; ++k) {
+      const Vertex& v0 = vertex(b, k);
+      const Vertex& v1 = vertex(b, k + 1);
+      consider_segment(v0, v1, k, px, py, inf, best);
+      consider_vertex(v0, k, px, py, inf, best);
+      consider_vertex(v1, k + 1 == n ? 0 : k + 1, px, py, inf, best);
+    }
+  };
   for (std::size_t i = 0; i < c.size(); ++i) {
     const Index a = c.block_a[i], b = c.block_b[i];
-    const Index ka = m.blocks.ring_pos[c.corner[i]] - m.blocks.ring_offset[a];
-    const Index kb = m.blocks.ring_pos[c.e0[i]] - m.blocks.ring_offset[b];
+    const Index ka = m.blocks.ring_pos[c.corner[i]] - ring_offset[a];
+    const Index kb = m.blocks.ring_pos[c.e0[i]] - ring_offset[b];
     const double px = m.gp.x[c.corner[i]], py = m.gp.y[c.corner[i]];
-    const Index n = m.blocks.ring_size(b);
+    const Index n = ring_offset[b + 1] - ring_offset[b];
     Closest best;
     // Blocks move little per step: the closest feature stays on the current edge or a neighbour.
     if (n <= 5) {
-      for (Index k = 0; k < n; ++k) consider_edge(m, b, k, px, py, d, inf, best);
+      whole_ring(b, n, px, py, best);
     } else {
-      consider_window(m, b, kb - 2, 5, px, py, d, best);
+      // Window of edges kb-2 .. kb+2: segments first, then the vertices (the order of the offers does
+      // not change the choice, but an early close segment lets far vertices skip their square root).
+      constexpr Index kWindow = 5;
+      const Vertex* v[kWindow + 1];
+      for (Index j = 0; j <= kWindow; ++j) v[j] = &vertex(b, kb - 2 + j);
+      for (Index j = 0; j < kWindow; ++j)
+        consider_segment(*v[j], *v[j + 1], reduce(kb - 2 + j, n), px, py, inf, best);
+      for (Index j = 0; j <= kWindow; ++j) consider_vertex(*v[j], reduce(kb - 2 + j, n), px, py, inf, best);
       if (best.kind == Feature::None)  // deep overlap or a jump: search the whole ring
-        for (Index k = 0; k < n; ++k) consider_edge(m, b, k, px, py, d, inf, best);
+        whole_ring(b, n, px, py, best);
     }
     if (best.kind == Feature::None) continue;  // no region contains the point: keep the last geometry
-    const Geometry g = contact_geometry(m, a, ka, b, best, d);
+    const Geometry g = geometry_with(m, a, ka, b, best, vertex);
     c.type[i] = g.type;
     c.e0[i] = g.e0;
     c.e1[i] = g.e1;

@@ -21,6 +21,7 @@ struct Vertex {
   double n0x = 0, n0y = 0, n1x = 0, n1y = 0;        // outward normals of incoming / outgoing edge
   double nx = 0, ny = 0;                            // vertex normal: normalised n0 + n1
   double l0 = 0, l1 = 0;                            // lengths of incoming / outgoing edge
+  double t1x = 0, t1y = 0;                          // unit direction of the outgoing edge
   bool rounded = false;                             // convex, interior angle < 180 deg - kFlatTurn
   double dt = 0;                                    // tangent distance d' = min(d, l0/2, l1/2)
   double cx = 0, cy = 0, r = 0;                     // arc centre and radius (rounded only)

@@ -2,6 +2,7 @@
 // corner gridpoint and, by linear interpolation, on the gridpoints of the facing edge (paper 2.2).
 #include <algorithm>
 #include <cmath>
+#include <vector>
 
 #include "archdem/contact_law.hpp"
 #include "archdem/kernels.hpp"
@@ -13,6 +14,11 @@ void contact_forces(Model& m, double dt, std::span<double> fmag) {
   Gridpoints& p = m.gp;
   const bool with_mag = !fmag.empty();
   const std::size_t nc = c.size();
+  // tan(phi), tan(phi_res), tan(psi) once per joint material; the table only grows (no allocation in
+  // the steady state).
+  static thread_local std::vector<JointLawConstants> law;
+  law.resize(m.joint_materials.size());
+  for (std::size_t j = 0; j < law.size(); ++j) law[j] = joint_law_constants(m.joint_materials[j]);
   for (std::size_t i = 0; i < nc; ++i) {
     const Index a = c.corner[i], b0 = c.e0[i], b1 = c.e1[i];
     const double xi = c.xi[i];
@@ -23,7 +29,7 @@ void contact_forces(Model& m, double dt, std::span<double> fmag) {
     const double vby = (1.0 - xi) * p.vy[b0] + xi * p.vy[b1];
     const double dus = ((p.vx[a] - vbx) * tx + (p.vy[a] - vby) * ty) * dt;
     ContactLawState s{c.fn[i], c.fs[i], c.us[i], c.state[i], c.failed[i], c.dilation[i]};
-    coulomb_slip(m.joint_materials[c.joint[i]], c.length[i], c.gap_ref[i] - c.gap[i], dus, s);
+    coulomb_slip(m.joint_materials[c.joint[i]], law[c.joint[i]], c.length[i], c.gap_ref[i] - c.gap[i], dus, s);
     c.fn[i] = s.fn; c.fs[i] = s.fs; c.us[i] = s.us; c.state[i] = s.state; c.failed[i] = s.failed;
     c.dilation[i] = s.dilation;
     // Force on block A (compression pushes A away from B along n).

@@ -7,7 +7,20 @@
 
 namespace archdem {
 
+JointLawConstants joint_law_constants(const JointMaterial& j) {
+  JointLawConstants k;
+  k.tan_phi = std::tan(deg2rad(j.friction_deg));
+  k.tan_phi_res = std::tan(deg2rad(j.friction_res_deg));
+  k.tan_psi = std::tan(deg2rad(j.dilation_deg));
+  return k;
+}
+
 void coulomb_slip(const JointMaterial& j, double length, double overlap, double dus, ContactLawState& s) {
+  coulomb_slip(j, joint_law_constants(j), length, overlap, dus, s);
+}
+
+void coulomb_slip(const JointMaterial& j, const JointLawConstants& k, double length, double overlap, double dus,
+                  ContactLawState& s) {
   s.us += dus;
   // Normal: total form, so the normal force follows the geometry exactly (no drift). Dilation from
   // earlier slip adds to the closure the joint has to accommodate.
@@ -35,8 +48,8 @@ void coulomb_slip(const JointMaterial& j, double length, double overlap, double 
   const double ks_l = j.ks * length;
   double fs = s.fs - ks_l * dus;
   const double c = s.failed ? j.cohesion_res : j.cohesion;
-  const double phi = deg2rad(s.failed ? j.friction_res_deg : j.friction_deg);
-  const double fs_max = c * length + fn * std::tan(phi);
+  const double tan_phi = s.failed ? k.tan_phi_res : k.tan_phi;
+  const double fs_max = c * length + fn * tan_phi;
   if (std::abs(fs) > fs_max) {
     const double excess = std::abs(fs) - fs_max;  // plastic part of the trial force
     fs = std::copysign(fs_max, fs);
@@ -45,7 +58,7 @@ void coulomb_slip(const JointMaterial& j, double length, double overlap, double 
     if (j.dilation_deg != 0.0 && ks_l > 0.0) {
       // UDEC dilation: du_n = |dus_plastic| tan(psi) with |dus_plastic| = excess / (ks L); the joint
       // wants to open, so under confinement the normal force rises by kn L du_n.
-      const double dun = excess / ks_l * std::tan(deg2rad(j.dilation_deg));
+      const double dun = excess / ks_l * k.tan_psi;
       s.dilation += dun;
       fn += j.kn * dun * length;
     }

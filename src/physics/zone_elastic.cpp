@@ -20,6 +20,38 @@ void check_elastic_material(const ZoneMaterial& m) {
 
 }  // namespace
 
+namespace detail {
+void check_mohr_coulomb_material(const ZoneMaterial& m);                      // zone_mohr_coulomb.cpp
+void mohr_coulomb_constants(const ZoneMaterial& m, ZoneLawConstants& k);     // zone_mohr_coulomb.cpp
+std::uint8_t mohr_coulomb_update(const ZoneLawConstants& k, const StrainIncrement& de, Stress2D& s);
+}  // namespace detail
+
+void check_zone_material(const ZoneMaterial& m) {
+  if (m.law == ZoneLaw::MohrCoulomb)
+    detail::check_mohr_coulomb_material(m);
+  else
+    check_elastic_material(m);
+}
+
+ZoneLawConstants zone_law_constants(const ZoneMaterial& m) {
+  ZoneLawConstants k;
+  k.law = m.law;
+  k.lame = m.lame();
+  k.two_g = 2.0 * m.shear();
+  if (m.law == ZoneLaw::MohrCoulomb) detail::mohr_coulomb_constants(m, k);
+  return k;
+}
+
+std::uint8_t zone_law(const ZoneLawConstants& k, const StrainIncrement& de, Stress2D& s) {
+  if (k.law == ZoneLaw::MohrCoulomb) return detail::mohr_coulomb_update(k, de, s);
+  const double lambda_vol = k.lame * (de.xx + de.yy);
+  s.xx += lambda_vol + k.two_g * de.xx;
+  s.yy += lambda_vol + k.two_g * de.yy;
+  s.xy += k.two_g * de.xy;
+  s.zz += lambda_vol;
+  return kZoneElastic;
+}
+
 std::uint8_t zone_elastic(const ZoneMaterial& m, const StrainIncrement& de, Stress2D& s) {
   check_elastic_material(m);
   const double lambda = m.lame();

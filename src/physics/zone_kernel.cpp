@@ -1,6 +1,7 @@
 // The zone kernel: constant-strain triangles on the current configuration (large displacements of
 // blocks, small strain within a zone), FLAC/UDEC style. Equations in docs/theory.md, "Zones".
 #include <cmath>
+#include <vector>
 
 #include "archdem/kernels.hpp"
 #include "archdem/zone_law.hpp"
@@ -38,6 +39,11 @@ void zone_stress_and_forces(Model& m, double dt, std::span<double> fmag) {
   double* fy = p.fy.data();
   const bool with_mag = !fmag.empty();
   const std::size_t nz = z.size();
+  // Law constants once per material (materials were checked when the solver was set up); the table
+  // only grows, so the steady state does not allocate.
+  static thread_local std::vector<ZoneLawConstants> law;
+  law.resize(m.zone_materials.size());
+  for (std::size_t k = 0; k < law.size(); ++k) law[k] = zone_law_constants(m.zone_materials[k]);
   for (std::size_t e = 0; e < nz; ++e) {
     const auto& g = z.gp[e];
     const TriangleGradients t = gradients(x, y, g);
@@ -57,7 +63,7 @@ void zone_stress_and_forces(Model& m, double dt, std::span<double> fmag) {
     s.yy = syy + 2.0 * sxy * w;
     s.xy = sxy + (sxx - syy) * w;
     const StrainIncrement de{lxx * dt, lyy * dt, 0.5 * (lxy + lyx) * dt};
-    const std::uint8_t now = zone_law(m.zone_materials[z.material[e]], de, s);
+    const std::uint8_t now = zone_law(law[z.material[e]], de, s);
     z.sxx[e] = s.xx; z.syy[e] = s.yy; z.sxy[e] = s.xy; z.szz[e] = s.zz;
     // "Now" bits are this step's; "past" bits accumulate (kZoneShearNow << 2 == kZoneShearPast).
     z.state[e] = static_cast<std::uint8_t>((z.state[e] & (kZoneShearPast | kZoneTensionPast)) | now | (now << 2));

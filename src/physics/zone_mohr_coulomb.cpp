@@ -17,9 +17,7 @@
 
 namespace archdem {
 
-namespace {
-
-using Vec3 = std::array<double, 3>;
+namespace detail {
 
 void check_mohr_coulomb_material(const ZoneMaterial& m) {
   if (!(m.young > 0.0) || !std::isfinite(m.young))
@@ -43,6 +41,12 @@ void check_mohr_coulomb_material(const ZoneMaterial& m) {
                      std::to_string(m.dilation_deg));
 }
 
+}  // namespace detail
+
+namespace {
+
+using Vec3 = std::array<double, 3>;
+
 // One plane of the yield surface in principal space, by stress identity (not by sorted position):
 // F(v) = dot(normal, v) - offset, plastic potential gradient flow (both constant: the planes are linear).
 struct Plane {
@@ -63,13 +67,7 @@ int shear_plane_id(int minor, int major) {
   return -1;  // unreachable for minor != major
 }
 
-struct MohrCoulombConstants {
-  double alpha1 = 0, alpha2 = 0;  // K + 4G/3, K - 2G/3
-  double n_phi = 1, n_psi = 1;
-  double two_c_sqrt_nphi = 0;     // 2 c sqrt(N_phi)
-  double sigma_t = 0;             // tensile strength after the c / tan(phi) cap
-  double alpha_p = 0, sigma_p = 0;  // corner function h (FLAC)
-};
+using MohrCoulombConstants = ZoneLawConstants;
 
 Plane make_plane(int id, const MohrCoulombConstants& k) {
   Plane p;
@@ -154,13 +152,13 @@ bool return_to_planes(const MohrCoulombConstants& k, const Vec3& v_trial, const 
 
 }  // namespace
 
-std::uint8_t zone_mohr_coulomb(const ZoneMaterial& m, const StrainIncrement& de, Stress2D& s) {
-  check_mohr_coulomb_material(m);
+namespace detail {
 
-  MohrCoulombConstants k;
+void mohr_coulomb_constants(const ZoneMaterial& m, ZoneLawConstants& k) {
   const double bulk = m.bulk(), shear = m.shear();
   k.alpha1 = bulk + 4.0 / 3.0 * shear;
   k.alpha2 = bulk - 2.0 / 3.0 * shear;
+  k.two_shear = 2.0 * shear;
   const double sin_phi = std::sin(deg2rad(m.friction_deg));
   const double sin_psi = std::sin(deg2rad(m.dilation_deg));
   k.n_phi = (1.0 + sin_phi) / (1.0 - sin_phi);
@@ -171,14 +169,31 @@ std::uint8_t zone_mohr_coulomb(const ZoneMaterial& m, const StrainIncrement& de,
   if (m.friction_deg > 0.0) k.sigma_t = std::min(k.sigma_t, m.cohesion / std::tan(deg2rad(m.friction_deg)));
   k.alpha_p = std::sqrt(1.0 + k.n_phi * k.n_phi) + k.n_phi;
   k.sigma_p = k.sigma_t * k.n_phi - k.two_c_sqrt_nphi;
+  k.cohesion = m.cohesion;
+}
 
+std::uint8_t mohr_coulomb_update(const ZoneLawConstants& k, const StrainIncrement& de, Stress2D& s);
+
+}  // namespace detail
+
+std::uint8_t zone_mohr_coulomb(const ZoneMaterial& m, const StrainIncrement& de, Stress2D& s) {
+  detail::check_mohr_coulomb_material(m);
+  ZoneLawConstants k;
+  k.law = ZoneLaw::MohrCoulomb;
+  detail::mohr_coulomb_constants(m, k);
+  return detail::mohr_coulomb_update(k, de, s);
+}
+
+namespace detail {
+
+std::uint8_t mohr_coulomb_update(const ZoneLawConstants& k, const StrainIncrement& de, Stress2D& s) {
   // 1. Elastic trial (same increment as zone_elastic).
   const double lambda_lame = k.alpha2;  // K - 2G/3 is the Lame constant lambda
   const double lambda_vol = lambda_lame * (de.xx + de.yy);
   Stress2D t;
-  t.xx = s.xx + lambda_vol + 2.0 * shear * de.xx;
-  t.yy = s.yy + lambda_vol + 2.0 * shear * de.yy;
-  t.xy = s.xy + 2.0 * shear * de.xy;
+  t.xx = s.xx + lambda_vol + k.two_shear * de.xx;
+  t.yy = s.yy + lambda_vol + k.two_shear * de.yy;
+  t.xy = s.xy + k.two_shear * de.xy;
   t.zz = s.zz + lambda_vol;
 
   // 2. Principal stresses of the in-plane pair (a <= b) and their direction; szz is the third.
@@ -227,7 +242,7 @@ std::uint8_t zone_mohr_coulomb(const ZoneMaterial& m, const StrainIncrement& de,
   //    (an edge of the pyramid, where the sorted order changes, or the shear/tension corner outside
   //    FLAC's h split), add the most violated plane and solve the active planes together.
   double scale = std::max({std::abs(v_trial[0]), std::abs(v_trial[1]), std::abs(v_trial[2]),
-                           m.cohesion, k.sigma_t});
+                           k.cohesion, k.sigma_t});
   const double tol = 1e-12 * scale * (1.0 + k.n_phi);  // roundoff level of F
   for (int iter = 0; iter < 8; ++iter) {
     int worst = -1;
@@ -278,5 +293,7 @@ std::uint8_t zone_mohr_coulomb(const ZoneMaterial& m, const StrainIncrement& de,
   }
   return bits;
 }
+
+}  // namespace detail
 
 }  // namespace archdem

@@ -25,8 +25,6 @@ void ExactSum::agree_scale(Communicator& comm) {
   }
 }
 
-void ExactSum::add(int q, double term) { acc_[q] += std::llround(term * scale_[q]); }
-
 void ExactSum::finish(Communicator& comm, std::span<double> out) {
   comm.sum(std::span<std::int64_t>(acc_, n_));
   for (int q = 0; q < n_; ++q)

@@ -9,6 +9,7 @@
 
 #include "archdem/contact_detection.hpp"
 #include "archdem/kernels.hpp"
+#include "archdem/zone_law.hpp"
 
 namespace archdem {
 
@@ -29,7 +30,14 @@ const char* phase_name(int p) {
 
 Solver::Solver(CaseSpec& c, Communicator& comm, SolverHooks hooks)
     : c_(c), m_(c.model), comm_(comm), hooks_(std::move(hooks)) {
+  check_materials();
   initialise();
+}
+
+// The kernels use precomputed law constants and do not check materials per zone and step: check
+// them once here (the same InputErrors the laws raise).
+void Solver::check_materials() const {
+  for (const ZoneMaterial& zm : m_.zone_materials) check_zone_material(zm);
 }
 
 Solver::Solver(CaseSpec& c, Communicator& comm, SolverHooks hooks, const SolverState& st)
@@ -39,6 +47,7 @@ Solver::Solver(CaseSpec& c, Communicator& comm, SolverHooks hooks, const SolverS
       st.fy_prev.size() != n || st.uacc.size() != m_.blocks.size())
     throw InputError("restart state does not match the model (" + std::to_string(n) + " gridpoints, " +
                      std::to_string(m_.blocks.size()) + " blocks)");
+  check_materials();
   gravity_mass_ = st.gravity_mass;
   fx_prev_ = st.fx_prev;
   fy_prev_ = st.fy_prev;
@@ -102,6 +111,13 @@ void Solver::initialise() {
 // fy_prev_ are set by the caller.
 void Solver::size_gridpoint_arrays() {
   const std::size_t n = m_.gp.size();
+  owned_mask_.clear();
+  if (hooks_.owns_gridpoint) {
+    owned_mask_.resize(n);
+    for (std::size_t i = 0; i < n; ++i) owned_mask_[i] = hooks_.owns_gridpoint(static_cast<Index>(i)) ? 1 : 0;
+  }
+  term_a_.assign(n, 0.0);
+  term_b_.assign(n, 0.0);
   fmag_.assign(n, 0.0);
   uacc_.assign(m_.blocks.size(), 0.0);
   for (std::size_t i = 0; i < n; ++i) {
@@ -261,69 +277,68 @@ void Solver::compute_ratio_and_alpha(bool measure) {
   const Gridpoints& p = m_.gp;
   const std::size_t n = p.size();
   const bool adaptive = c_.params.damping == DampingKind::Adaptive;
-  if (adaptive) {
-    // Adaptive mass-proportional damping: alpha = 2 omega_0, omega_0^2 the Rayleigh quotient of the last
-    // step's motion, sum(dx . -df) / sum(m dx^2), over free dofs (docs/theory.md, "Damping").
-    ExactSum sums(2);
-    auto term = [&](std::size_t i, double& num, double& den) {
-      num = den = 0;
+  if (!adaptive) alpha_ = 0.0;
+  if (!adaptive && !measure) return;
+  // One ExactSum for everything this step needs (one max and one sum collective), each term evaluated
+  // once: quantities 0, 1 are the damping sums, 2, 3 the typical-force sum and its count.
+  //  - Adaptive mass-proportional damping: alpha = 2 omega_0, omega_0^2 the Rayleigh quotient of the
+  //    last step's motion, sum(dx . -df) / sum(m dx^2), over free dofs (docs/theory.md, "Damping").
+  //  - Unbalanced-force ratio (measure): largest nodal unbalanced force over the mean typical nodal
+  //    force, the typical force at a gridpoint being the sum of the magnitudes of all forces on it.
+  ExactSum sums(4);
+  double fmax = 0;
+  double* ta = term_a_.data();
+  double* tb = term_b_.data();
+  for (std::size_t i = 0; i < n; ++i) {
+    if (!owned(i)) continue;
+    const std::uint8_t fix = p.fix[i];
+    if (adaptive) {
+      double num = 0, den = 0;
       const double dxx = p.vx[i] * dt_, dxy = p.vy[i] * dt_;
-      if (!(p.fix[i] & kFixX)) {
+      if (!(fix & kFixX)) {
         num -= dxx * (p.fx[i] - fx_prev_[i]);
         den += inertial_mass_[i] * dxx * dxx;
       }
-      if (!(p.fix[i] & kFixY)) {
+      if (!(fix & kFixY)) {
         num -= dxy * (p.fy[i] - fy_prev_[i]);
         den += inertial_mass_[i] * dxy * dxy;
       }
-    };
-    for (std::size_t i = 0; i < n; ++i) {
-      if (!owned(i)) continue;
-      double a, b;
-      term(i, a, b);
-      sums.observe(0, a);
-      sums.observe(1, b);
+      ta[i] = num;
+      tb[i] = den;
+      sums.observe(0, num);
+      sums.observe(1, den);
     }
-    sums.agree_scale(comm_);
-    for (std::size_t i = 0; i < n; ++i) {
-      if (!owned(i)) continue;
-      double a, b;
-      term(i, a, b);
-      sums.add(0, a);
-      sums.add(1, b);
+    if (measure && fix != kFixXY) {
+      const double fx = (fix & kFixX) ? 0.0 : p.fx[i];
+      const double fy = (fix & kFixY) ? 0.0 : p.fy[i];
+      fmax = std::max(fmax, std::hypot(fx, fy));
+      sums.observe(2, fmag_[i]);
+      sums.observe(3, 1.0);
     }
-    double out[2];
-    sums.finish(comm_, out);
+  }
+  sums.agree_scale(comm_);
+  for (std::size_t i = 0; i < n; ++i) {
+    if (!owned(i)) continue;
+    if (adaptive) {
+      sums.add(0, ta[i]);
+      sums.add(1, tb[i]);
+    }
+    if (measure && p.fix[i] != kFixXY) {
+      sums.add(2, fmag_[i]);
+      sums.add(3, 1.0);
+    }
+  }
+  double out[4];
+  sums.finish(comm_, out);
+  if (adaptive) {
     const double w2 = (out[1] > 0 && out[0] > 0) ? out[0] / out[1] : 0.0;
     alpha_ = std::min(2.0 * std::sqrt(w2), 1.9 / dt_);
     std::copy(p.fx.begin(), p.fx.end(), fx_prev_.begin());
     std::copy(p.fy.begin(), p.fy.end(), fy_prev_.begin());
-  } else {
-    alpha_ = 0.0;
   }
   if (!measure) return;
-  // Unbalanced-force ratio: largest nodal unbalanced force over the mean typical nodal force, the
-  // typical force at a gridpoint being the sum of the magnitudes of all forces acting on it.
-  double fmax = 0;
-  ExactSum mean(2);
-  for (std::size_t i = 0; i < n; ++i) {
-    if (!owned(i) || p.fix[i] == kFixXY) continue;
-    const double fx = (p.fix[i] & kFixX) ? 0.0 : p.fx[i];
-    const double fy = (p.fix[i] & kFixY) ? 0.0 : p.fy[i];
-    fmax = std::max(fmax, std::hypot(fx, fy));
-    mean.observe(0, fmag_[i]);
-    mean.observe(1, 1.0);
-  }
-  mean.agree_scale(comm_);
-  for (std::size_t i = 0; i < n; ++i) {
-    if (!owned(i) || p.fix[i] == kFixXY) continue;
-    mean.add(0, fmag_[i]);
-    mean.add(1, 1.0);
-  }
-  double out[2];
-  mean.finish(comm_, out);
   comm_.max(std::span<double>(&fmax, 1));
-  const double typical = out[1] > 0 ? out[0] / out[1] : 0.0;
+  const double typical = out[3] > 0 ? out[2] / out[3] : 0.0;
   ratio_ = typical > 0 ? fmax / typical : 0.0;
   if (!std::isfinite(ratio_)) throw RunError("unbalanced-force ratio is not finite at step " + std::to_string(step_));
 }
