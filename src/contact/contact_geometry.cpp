@@ -11,11 +11,17 @@ namespace archdem::contact {
 
 namespace {
 
+// k mod n for any k; callers step at most a few edges around the ring, so one add or subtract almost
+// always does it (an integer division costs tens of cycles and this runs several times per contact).
+inline Index wrap(Index k, Index n) {
+  if (k >= 0 && k < n) return k;
+  if (k < 0 && k >= -n) return k + n;
+  if (k >= n && k < 2 * n) return k - n;
+  return ((k % n) + n) % n;
+}
+
 inline Index ring_at(const Model& m, Index b, Index k) {
-  const Index n = m.blocks.ring_size(b);
-  k %= n;
-  if (k < 0) k += n;
-  return m.blocks.ring_gp[m.blocks.ring_offset[b] + k];
+  return m.blocks.ring_gp[m.blocks.ring_offset[b] + wrap(k, m.blocks.ring_size(b))];
 }
 
 // Relative tolerance of the Voronoi-region tests: points on a region border (tangent points, the
@@ -169,7 +175,7 @@ void consider_segment(const Vertex& v0, const Vertex& v1, Index k, double px, do
   offer(best, c, max_dist);
 }
 
-inline Index reduce(Index k, Index n) { return ((k % n) + n) % n; }
+inline Index reduce(Index k, Index n) { return wrap(k, n); }
 
 }  // namespace
 
@@ -224,7 +230,7 @@ Geometry geometry_with(const Model& m, Index a, Index ka, Index b, const Closest
     edge = along_next >= along_prev ? c.k : c.k - 1;
   }
   const Index n = m.blocks.ring_size(b);
-  edge = ((edge % n) + n) % n;
+  edge = wrap(edge, n);
   g.type = ContactType::CornerEdge;
   g.e0 = ring_at(m, b, edge);
   g.e1 = ring_at(m, b, edge + 1);
@@ -281,7 +287,7 @@ void update_contact_geometry(Model& m) {
   const Index* ring_offset = m.blocks.ring_offset.data();
   auto vertex = [&](Index blk, Index k) -> const Vertex& {
     const Index n = ring_offset[blk + 1] - ring_offset[blk];
-    const Index kk = ((k % n) + n) % n;
+    const Index kk = wrap(k, n);
     const std::size_t pos = static_cast<std::size_t>(ring_offset[blk] + kk);
     if (cache.stamp[pos] != call) {
       cache.vertex[pos] = vertex_rounding(m, blk, kk, d);

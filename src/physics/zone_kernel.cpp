@@ -63,7 +63,17 @@ void zone_stress_and_forces(Model& m, double dt, std::span<double> fmag) {
     s.yy = syy + 2.0 * sxy * w;
     s.xy = sxy + (sxx - syy) * w;
     const StrainIncrement de{lxx * dt, lyy * dt, 0.5 * (lxy + lyx) * dt};
-    const std::uint8_t now = zone_law(law[z.material[e]], de, s);
+    const ZoneLawConstants& k = law[z.material[e]];
+    std::uint8_t now = kZoneElastic;
+    if (k.law == ZoneLaw::Elastic) {  // inline: most zones of a bridge are elastic masonry
+      const double lambda_vol = k.lame * (de.xx + de.yy);
+      s.xx += lambda_vol + k.two_g * de.xx;
+      s.yy += lambda_vol + k.two_g * de.yy;
+      s.xy += k.two_g * de.xy;
+      s.zz += lambda_vol;
+    } else {
+      now = zone_law(k, de, s);
+    }
     z.sxx[e] = s.xx; z.syy[e] = s.yy; z.sxy[e] = s.xy; z.szz[e] = s.zz;
     // "Now" bits are this step's; "past" bits accumulate (kZoneShearNow << 2 == kZoneShearPast).
     z.state[e] = static_cast<std::uint8_t>((z.state[e] & (kZoneShearPast | kZoneTensionPast)) | now | (now << 2));

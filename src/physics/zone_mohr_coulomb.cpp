@@ -199,7 +199,8 @@ std::uint8_t mohr_coulomb_update(const ZoneLawConstants& k, const StrainIncremen
   // 2. Principal stresses of the in-plane pair (a <= b) and their direction; szz is the third.
   const double centre = 0.5 * (t.xx + t.yy);
   const double half_diff = 0.5 * (t.xx - t.yy);
-  const double radius = std::hypot(half_diff, t.xy);
+  // sqrt, not hypot: stresses are far from overflow and hypot's care costs a library call per zone.
+  const double radius = std::sqrt(half_diff * half_diff + t.xy * t.xy);
   double cos2 = 1.0, sin2 = 0.0;  // of the direction of the major in-plane stress b (any, if radius = 0)
   if (radius > 0.0) {
     cos2 = half_diff / radius;
