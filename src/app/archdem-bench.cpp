@@ -52,6 +52,13 @@ double model_bytes(const Model& m) {
   return b;
 }
 
+double cpu_seconds() {
+  rusage u{};
+  getrusage(RUSAGE_SELF, &u);
+  return double(u.ru_utime.tv_sec) + 1e-6 * double(u.ru_utime.tv_usec) + double(u.ru_stime.tv_sec) +
+         1e-6 * double(u.ru_stime.tv_usec);
+}
+
 double max_rss_bytes() {
   rusage u{};
   getrusage(RUSAGE_SELF, &u);
@@ -69,9 +76,11 @@ void run(const std::string& label, CaseSpec& c, int steps) {
   solver.run_stage(s);
   const auto before = solver.phase_seconds();
   s.max_steps = steps;
+  const double cpu0 = cpu_seconds();
   const auto t0 = std::chrono::steady_clock::now();
   solver.run_stage(s);
   const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  const double cpu = cpu_seconds() - cpu0;
   const Model& m = c.model;
   const double ngp = double(m.gp.size()), nz = double(m.zones.size()), nc = double(m.contacts.size());
   const auto& after = solver.phase_seconds();
@@ -99,6 +108,9 @@ void run(const std::string& label, CaseSpec& c, int steps) {
               "gridpoints (integrate + body forces) %.3e\n",
               nz * steps / ph[kPhaseZones], nc * steps / ph[kPhaseContacts], ngp * steps / ph[kPhaseIntegrate]);
   std::printf("  entity-updates/s/core (gridpoints + zones + contacts) %.3e\n", (ngp + nz + nc) * steps / wall);
+  // On a shared machine the process does not get a whole core: CPU time is the steadier measure.
+  std::printf("  entity-updates per cpu-second %.3e (%.3f s cpu of %.3f s wall)\n", (ngp + nz + nc) * steps / cpu, cpu,
+              wall);
   std::printf("  phases:");
   for (int p = 0; p < kPhaseCount; ++p)
     if (ph[p] > 0) std::printf(" %s %.1f%%", phase_name(p), 100.0 * ph[p] / wall);
