@@ -3,7 +3,7 @@
 // under self-weight and a point load at quarter span is brought to equilibrium with real masses and
 // with the inertial masses scaled so that the time step doubles (every gridpoint is scaled: the
 // strongest use). The load-point displacement must agree within 2% (docs/theory.md, "Density scaling").
-// Not covered here: the peak load of a displacement-controlled collapse (see docs/performance.md).
+// Not covered here: the peak load of a displacement-controlled collapse (docs/theory.md, "Density scaling").
 #include <gtest/gtest.h>
 
 #include <cmath>
@@ -25,8 +25,8 @@ RingRun ring_equilibrium(double density_scaling_factor) {
   Model& m = c.model;
   m.rounding = 0.004;
   m.zone_materials.push_back({ZoneLaw::Elastic, 2000.0, 4.14e9, 0.3});
-  // Dry joints (no cohesion, no tension): the peak is that of the four-hinge mechanism, reached
-  // gradually as the hinges open, not a brittle bond failure (whose timing inertia would decide).
+  // Dry joints (no cohesion, no tension): the joints under the load open partly, so the answer involves
+  // contact opening and friction, not just the elastic blocks.
   add_joint(m, 35e9, 7e9, 30.0, 0.0, 0.0, 30.0, InterfaceKind::Mortar);
   const double R = 2.0, t = 0.4, ri = R - t / 2, re = R + t / 2;
   const int n = 16;
