@@ -28,6 +28,8 @@ inline Index ring_at(const Model& m, Index b, Index k) {
 // perpendicular through a flat vertex) belong to both neighbours, so round-off cannot leave a gap.
 constexpr double kRegionTol = 1e-12;
 
+const double kCosFlatTurn = std::cos(kFlatTurn);  // once, not a guarded static per call
+
 int kind_rank(Feature f) {
   // On exact ties prefer the flat part of an edge (its normal is the edge normal), then an arc.
   switch (f) {
@@ -60,7 +62,19 @@ void consider_vertex(const Vertex& v, Index k, double px, double py, double max_
     const double c0 = v.n0x * wy - v.n0y * wx;   // n0 x w
     const double c1 = wx * v.n1y - wy * v.n1x;   // w x n1
     if (c0 < -tol || c1 < -tol) return;
-    const double rho = std::sqrt(wx * wx + wy * wy);
+    const double w2 = wx * wx + wy * wy;
+    // Farther from the arc than the best so far for certain (|rho - r| > best.dist; the 1e-14 margins
+    // cover the rounding of the squares, of sqrt and of rho - r): skip the square root and the offer.
+    const double far = best.dist;
+    if (far < std::numeric_limits<double>::infinity()) {
+      const double hi = v.r + far;
+      if (w2 > hi * hi * (1.0 + 1e-14)) return;
+      if (far < 0.9 * v.r) {
+        const double lo = v.r - far;
+        if (w2 < lo * lo * (1.0 - 1e-14)) return;
+      }
+    }
+    const double rho = std::sqrt(w2);
     c.kind = Feature::Arc;
     c.gap = rho - v.r;
     c.dist = std::abs(c.gap);
@@ -105,15 +119,18 @@ Vertex vertex_rounding(const Model& m, Index b, Index k, double d) {
   const double bx = X[gnext] - v.x, by = Y[gnext] - v.y;
   v.l0 = std::sqrt(ax * ax + ay * ay);
   v.l1 = std::sqrt(bx * bx + by * by);
+  // One division per edge, then products: this runs for every boundary vertex near a contact every
+  // step, and a division costs several multiplications.
+  const double inv0 = v.l0 > 0 ? 1.0 / v.l0 : 0.0, inv1 = v.l1 > 0 ? 1.0 / v.l1 : 0.0;
   if (v.l0 > 0) {
-    v.n0x = ay / v.l0;
-    v.n0y = -ax / v.l0;
+    v.n0x = ay * inv0;
+    v.n0y = -ax * inv0;
   }
   if (v.l1 > 0) {
-    v.n1x = by / v.l1;
-    v.n1y = -bx / v.l1;
-    v.t1x = bx / v.l1;
-    v.t1y = by / v.l1;
+    v.t1x = bx * inv1;
+    v.t1y = by * inv1;
+    v.n1x = v.t1y;
+    v.n1y = -v.t1x;
   }
   if (!(v.l0 > 0)) {
     v.n0x = v.n1x;
@@ -126,8 +143,9 @@ Vertex vertex_rounding(const Model& m, Index b, Index k, double d) {
   double sx = v.n0x + v.n1x, sy = v.n0y + v.n1y;
   const double sl = std::sqrt(sx * sx + sy * sy);
   if (sl > 1e-12) {
-    v.nx = sx / sl;
-    v.ny = sy / sl;
+    const double inv = 1.0 / sl;
+    v.nx = sx * inv;
+    v.ny = sy * inv;
   } else {  // a spike (edges fold back): no meaningful average
     v.nx = v.n0x;
     v.ny = v.n0y;
@@ -136,9 +154,9 @@ Vertex vertex_rounding(const Model& m, Index b, Index k, double d) {
   // Turning angle theta = 180 deg - interior angle, in (0, pi) at a convex vertex of a CCW ring:
   // sin(theta) = t0 x t1, cos(theta) = t0 . t1; theta > eps <=> cos(theta) < cos(eps). No trig calls:
   // this runs for every contact every step.
-  const double t0x = ax / v.l0, t0y = ay / v.l0, t1x = v.t1x, t1y = v.t1y;
+  const double t0x = -v.n0y, t0y = v.n0x, t1x = v.t1x, t1y = v.t1y;
   const double sin_t = t0x * t1y - t0y * t1x, cos_t = t0x * t1x + t0y * t1y;
-  static const double cos_eps = std::cos(kFlatTurn);
+  const double cos_eps = kCosFlatTurn;
   if (sin_t > 0 && cos_t < cos_eps) {
     v.rounded = true;
     v.dt = std::min(d, 0.5 * std::min(v.l0, v.l1));
