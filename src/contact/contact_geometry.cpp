@@ -30,7 +30,7 @@ constexpr double kRegionTol = 1e-12;
 
 const double kCosFlatTurn = std::cos(kFlatTurn);  // once, not a guarded static per call
 
-int kind_rank(Feature f) {
+[[gnu::always_inline]] inline int kind_rank(Feature f) {
   // On exact ties prefer the flat part of an edge (its normal is the edge normal), then an arc.
   switch (f) {
     case Feature::Segment: return 0;
@@ -40,20 +40,21 @@ int kind_rank(Feature f) {
   }
 }
 
-bool better(const Closest& a, const Closest& b) {
+[[gnu::always_inline]] inline bool better(const Closest& a, const Closest& b) {
   if (a.dist != b.dist) return a.dist < b.dist;
   if (kind_rank(a.kind) != kind_rank(b.kind)) return kind_rank(a.kind) < kind_rank(b.kind);
   return a.k < b.k;
 }
 
-void offer(Closest& best, const Closest& cand, double max_dist) {
+[[gnu::always_inline]] inline void offer(Closest& best, const Closest& cand, double max_dist) {
   if (cand.dist <= max_dist && better(cand, best)) best = cand;
 }
 
-// Vertex k (already reduced mod ring size) with its rounding v.
-void consider_vertex(const Vertex& v, Index k, double px, double py, double max_dist, Closest& best) {
-  Closest c;
-  c.k = k;
+// Vertex k (already reduced mod ring size) with its rounding v. The candidate is built only once the
+// region and distance tests pass (most vertices of a window fail them).
+// Inlined: called 6 times per contact per step, argument passing cost as much as the tests.
+[[gnu::always_inline]] inline void consider_vertex(const Vertex& v, Index k, double px, double py, double max_dist,
+                                                  Closest& best) {
   if (v.rounded) {
     // Arc: region is the sector between the two edge normals as seen from the centre.
     const double wx = px - v.cx, wy = py - v.cy;
@@ -75,6 +76,8 @@ void consider_vertex(const Vertex& v, Index k, double px, double py, double max_
       }
     }
     const double rho = std::sqrt(w2);
+    Closest c;
+    c.k = k;
     c.kind = Feature::Arc;
     c.gap = rho - v.r;
     c.dist = std::abs(c.gap);
@@ -88,31 +91,42 @@ void consider_vertex(const Vertex& v, Index k, double px, double py, double max_
     c.cx = v.cx;
     c.cy = v.cy;
     c.r = v.r;
+    offer(best, c, max_dist);
   } else {
     // Flat or reflex vertex (or unrounded convex one): the point itself, vertex normal.
-    c.kind = Feature::Vertex;
     const double qx = px - v.x, qy = py - v.y;
     const double q2 = qx * qx + qy * qy;
     // Farther than the best so far for certain (the margin covers the rounding of both squares and of
     // sqrt): the square root and the offer could not change `best`.
     if (q2 > best.dist * best.dist * (1.0 + 1e-14)) return;
+    Closest c;
+    c.k = k;
+    c.kind = Feature::Vertex;
     c.dist = std::sqrt(q2);
     c.gap = (px - v.x) * v.nx + (py - v.y) * v.ny;
     c.nx = v.nx;
     c.ny = v.ny;
     c.cx = v.x;
     c.cy = v.y;
+    offer(best, c, max_dist);
   }
-  offer(best, c, max_dist);
 }
 
 }  // namespace
 
-Vertex vertex_rounding(const Model& m, Index b, Index k, double d) {
+namespace {
+
+// Rounding of vertex k (0 <= k < ring size) of block b into v; every field is written (v may hold an
+// older rounding: the per-step cache reuses its slots).
+void round_vertex(const Model& m, Index b, Index k, double d, Vertex& v) {
   const auto& X = m.gp.x;
   const auto& Y = m.gp.y;
-  const Index gp = ring_at(m, b, k), gprev = ring_at(m, b, k - 1), gnext = ring_at(m, b, k + 1);
-  Vertex v;
+  const Index off = m.blocks.ring_offset[b], n = m.blocks.ring_offset[b + 1] - off;
+  const Index* ring = m.blocks.ring_gp.data() + off;
+  const Index gp = ring[k], gprev = ring[k == 0 ? n - 1 : k - 1], gnext = ring[k + 1 == n ? 0 : k + 1];
+  v.n0x = v.n0y = v.n1x = v.n1y = v.t1x = v.t1y = 0.0;
+  v.rounded = false;
+  v.dt = v.cx = v.cy = v.r = 0.0;
   v.x = X[gp];
   v.y = Y[gp];
   const double ax = v.x - X[gprev], ay = v.y - Y[gprev];
@@ -150,7 +164,7 @@ Vertex vertex_rounding(const Model& m, Index b, Index k, double d) {
     v.nx = v.n0x;
     v.ny = v.n0y;
   }
-  if (!(v.l0 > 0) || !(v.l1 > 0)) return v;
+  if (!(v.l0 > 0) || !(v.l1 > 0)) return;
   // Turning angle theta = 180 deg - interior angle, in (0, pi) at a convex vertex of a CCW ring:
   // sin(theta) = t0 x t1, cos(theta) = t0 . t1; theta > eps <=> cos(theta) < cos(eps). No trig calls:
   // this runs for every contact every step.
@@ -166,14 +180,21 @@ Vertex vertex_rounding(const Model& m, Index b, Index k, double d) {
     v.cx = v.x + v.dt * t1x - v.r * v.n1x;
     v.cy = v.y + v.dt * t1y - v.r * v.n1y;
   }
+}
+
+}  // namespace
+
+Vertex vertex_rounding(const Model& m, Index b, Index k, double d) {
+  Vertex v;
+  round_vertex(m, b, wrap(k, m.blocks.ring_size(b)), d, v);
   return v;
 }
 
 namespace {
 
 // Flat part of edge k (reduced) between vertices with roundings v0 (start) and v1 (end).
-void consider_segment(const Vertex& v0, const Vertex& v1, Index k, double px, double py, double max_dist,
-                      Closest& best) {
+[[gnu::always_inline]] inline void consider_segment(const Vertex& v0, const Vertex& v1, Index k, double px, double py,
+                                                   double max_dist, Closest& best) {
   // v0's outgoing edge is this edge: its length and tangent are the bits a recomputation would give.
   const double len = v0.l1;
   if (!(len > 0)) return;
@@ -303,20 +324,22 @@ void update_contact_geometry(Model& m) {
   }
   const std::uint64_t call = ++cache.call;
   const Index* ring_offset = m.blocks.ring_offset.data();
-  auto vertex = [&](Index blk, Index k) -> const Vertex& {
-    const Index n = ring_offset[blk + 1] - ring_offset[blk];
-    const Index kk = wrap(k, n);
+  // Rounding of vertex kk (already reduced) of block blk, computed at most once per call.
+  auto vertex_at = [&](Index blk, Index kk) -> const Vertex& {
     const std::size_t pos = static_cast<std::size_t>(ring_offset[blk] + kk);
     if (cache.stamp[pos] != call) {
-      cache.vertex[pos] = vertex_rounding(m, blk, kk, d);
+      round_vertex(m, blk, kk, d, cache.vertex[pos]);
       cache.stamp[pos] = call;
     }
     return cache.vertex[pos];
   };
+  auto vertex = [&](Index blk, Index k) -> const Vertex& {
+    return vertex_at(blk, wrap(k, ring_offset[blk + 1] - ring_offset[blk]));
+  };
   auto whole_ring = [&](Index b, Index n, double px, double py, Closest& best) {
     for (Index k = 0; k < n; ++k) {
-      const Vertex& v0 = vertex(b, k);
-      const Vertex& v1 = vertex(b, k + 1);
+      const Vertex& v0 = vertex_at(b, k);
+      const Vertex& v1 = vertex_at(b, k + 1 == n ? 0 : k + 1);
       consider_segment(v0, v1, k, px, py, inf, best);
       consider_vertex(v0, k, px, py, inf, best);
       consider_vertex(v1, k + 1 == n ? 0 : k + 1, px, py, inf, best);
@@ -337,10 +360,12 @@ void update_contact_geometry(Model& m) {
       // not change the choice, but an early close segment lets far vertices skip their square root).
       constexpr Index kWindow = 5;
       const Vertex* v[kWindow + 1];
-      for (Index j = 0; j <= kWindow; ++j) v[j] = &vertex(b, kb - 2 + j);
-      for (Index j = 0; j < kWindow; ++j)
-        consider_segment(*v[j], *v[j + 1], reduce(kb - 2 + j, n), px, py, inf, best);
-      for (Index j = 0; j <= kWindow; ++j) consider_vertex(*v[j], reduce(kb - 2 + j, n), px, py, inf, best);
+      Index kk[kWindow + 1];
+      kk[0] = wrap(kb - 2, n);
+      for (Index j = 1; j <= kWindow; ++j) kk[j] = kk[j - 1] + 1 == n ? 0 : kk[j - 1] + 1;
+      for (Index j = 0; j <= kWindow; ++j) v[j] = &vertex_at(b, kk[j]);
+      for (Index j = 0; j < kWindow; ++j) consider_segment(*v[j], *v[j + 1], kk[j], px, py, inf, best);
+      for (Index j = 0; j <= kWindow; ++j) consider_vertex(*v[j], kk[j], px, py, inf, best);
       if (best.kind == Feature::None)  // deep overlap or a jump: search the whole ring
         whole_ring(b, n, px, py, best);
     }
