@@ -2,6 +2,8 @@
 // the rounded boundary of another block, normal, facing edge, contact type. No allocation.
 #include <algorithm>
 #include <cmath>
+#include <cstdint>
+#include <vector>
 
 #include "contact/contact_geometry.hpp"
 
@@ -9,18 +11,26 @@ namespace archdem::contact {
 
 namespace {
 
+// k mod n for any k; callers step at most a few edges around the ring, so one add or subtract almost
+// always does it (an integer division costs tens of cycles and this runs several times per contact).
+inline Index wrap(Index k, Index n) {
+  if (k >= 0 && k < n) return k;
+  if (k < 0 && k >= -n) return k + n;
+  if (k >= n && k < 2 * n) return k - n;
+  return ((k % n) + n) % n;
+}
+
 inline Index ring_at(const Model& m, Index b, Index k) {
-  const Index n = m.blocks.ring_size(b);
-  k %= n;
-  if (k < 0) k += n;
-  return m.blocks.ring_gp[m.blocks.ring_offset[b] + k];
+  return m.blocks.ring_gp[m.blocks.ring_offset[b] + wrap(k, m.blocks.ring_size(b))];
 }
 
 // Relative tolerance of the Voronoi-region tests: points on a region border (tangent points, the
 // perpendicular through a flat vertex) belong to both neighbours, so round-off cannot leave a gap.
 constexpr double kRegionTol = 1e-12;
 
-int kind_rank(Feature f) {
+const double kCosFlatTurn = std::cos(kFlatTurn);  // once, not a guarded static per call
+
+[[gnu::always_inline]] inline int kind_rank(Feature f) {
   // On exact ties prefer the flat part of an edge (its normal is the edge normal), then an arc.
   switch (f) {
     case Feature::Segment: return 0;
@@ -30,20 +40,21 @@ int kind_rank(Feature f) {
   }
 }
 
-bool better(const Closest& a, const Closest& b) {
+[[gnu::always_inline]] inline bool better(const Closest& a, const Closest& b) {
   if (a.dist != b.dist) return a.dist < b.dist;
   if (kind_rank(a.kind) != kind_rank(b.kind)) return kind_rank(a.kind) < kind_rank(b.kind);
   return a.k < b.k;
 }
 
-void offer(Closest& best, const Closest& cand, double max_dist) {
+[[gnu::always_inline]] inline void offer(Closest& best, const Closest& cand, double max_dist) {
   if (cand.dist <= max_dist && better(cand, best)) best = cand;
 }
 
-// Vertex k (already reduced mod ring size) with its rounding v.
-void consider_vertex(const Vertex& v, Index k, double px, double py, double max_dist, Closest& best) {
-  Closest c;
-  c.k = k;
+// Vertex k (already reduced mod ring size) with its rounding v. The candidate is built only once the
+// region and distance tests pass (most vertices of a window fail them).
+// Inlined: called 6 times per contact per step, argument passing cost as much as the tests.
+[[gnu::always_inline]] inline void consider_vertex(const Vertex& v, Index k, double px, double py, double max_dist,
+                                                  Closest& best) {
   if (v.rounded) {
     // Arc: region is the sector between the two edge normals as seen from the centre.
     const double wx = px - v.cx, wy = py - v.cy;
@@ -52,7 +63,21 @@ void consider_vertex(const Vertex& v, Index k, double px, double py, double max_
     const double c0 = v.n0x * wy - v.n0y * wx;   // n0 x w
     const double c1 = wx * v.n1y - wy * v.n1x;   // w x n1
     if (c0 < -tol || c1 < -tol) return;
-    const double rho = std::sqrt(wx * wx + wy * wy);
+    const double w2 = wx * wx + wy * wy;
+    // Farther from the arc than the best so far for certain (|rho - r| > best.dist; the 1e-14 margins
+    // cover the rounding of the squares, of sqrt and of rho - r): skip the square root and the offer.
+    const double far = best.dist;
+    if (far < std::numeric_limits<double>::infinity()) {
+      const double hi = v.r + far;
+      if (w2 > hi * hi * (1.0 + 1e-14)) return;
+      if (far < 0.9 * v.r) {
+        const double lo = v.r - far;
+        if (w2 < lo * lo * (1.0 - 1e-14)) return;
+      }
+    }
+    const double rho = std::sqrt(w2);
+    Closest c;
+    c.k = k;
     c.kind = Feature::Arc;
     c.gap = rho - v.r;
     c.dist = std::abs(c.gap);
@@ -66,40 +91,60 @@ void consider_vertex(const Vertex& v, Index k, double px, double py, double max_
     c.cx = v.cx;
     c.cy = v.cy;
     c.r = v.r;
+    offer(best, c, max_dist);
   } else {
     // Flat or reflex vertex (or unrounded convex one): the point itself, vertex normal.
-    c.kind = Feature::Vertex;
     const double qx = px - v.x, qy = py - v.y;
-    c.dist = std::sqrt(qx * qx + qy * qy);
+    const double q2 = qx * qx + qy * qy;
+    // Farther than the best so far for certain (the margin covers the rounding of both squares and of
+    // sqrt): the square root and the offer could not change `best`.
+    if (q2 > best.dist * best.dist * (1.0 + 1e-14)) return;
+    Closest c;
+    c.k = k;
+    c.kind = Feature::Vertex;
+    c.dist = std::sqrt(q2);
     c.gap = (px - v.x) * v.nx + (py - v.y) * v.ny;
     c.nx = v.nx;
     c.ny = v.ny;
     c.cx = v.x;
     c.cy = v.y;
+    offer(best, c, max_dist);
   }
-  offer(best, c, max_dist);
 }
 
 }  // namespace
 
-Vertex vertex_rounding(const Model& m, Index b, Index k, double d) {
+namespace {
+
+// Rounding of vertex k (0 <= k < ring size) of block b into v; every field is written (v may hold an
+// older rounding: the per-step cache reuses its slots).
+void round_vertex(const Model& m, Index b, Index k, double d, Vertex& v) {
   const auto& X = m.gp.x;
   const auto& Y = m.gp.y;
-  const Index gp = ring_at(m, b, k), gprev = ring_at(m, b, k - 1), gnext = ring_at(m, b, k + 1);
-  Vertex v;
+  const Index off = m.blocks.ring_offset[b], n = m.blocks.ring_offset[b + 1] - off;
+  const Index* ring = m.blocks.ring_gp.data() + off;
+  const Index gp = ring[k], gprev = ring[k == 0 ? n - 1 : k - 1], gnext = ring[k + 1 == n ? 0 : k + 1];
+  v.n0x = v.n0y = v.n1x = v.n1y = v.t1x = v.t1y = 0.0;
+  v.rounded = false;
+  v.dt = v.cx = v.cy = v.r = 0.0;
   v.x = X[gp];
   v.y = Y[gp];
   const double ax = v.x - X[gprev], ay = v.y - Y[gprev];
   const double bx = X[gnext] - v.x, by = Y[gnext] - v.y;
   v.l0 = std::sqrt(ax * ax + ay * ay);
   v.l1 = std::sqrt(bx * bx + by * by);
+  // One division per edge, then products: this runs for every boundary vertex near a contact every
+  // step, and a division costs several multiplications.
+  const double inv0 = v.l0 > 0 ? 1.0 / v.l0 : 0.0, inv1 = v.l1 > 0 ? 1.0 / v.l1 : 0.0;
   if (v.l0 > 0) {
-    v.n0x = ay / v.l0;
-    v.n0y = -ax / v.l0;
+    v.n0x = ay * inv0;
+    v.n0y = -ax * inv0;
   }
   if (v.l1 > 0) {
-    v.n1x = by / v.l1;
-    v.n1y = -bx / v.l1;
+    v.t1x = bx * inv1;
+    v.t1y = by * inv1;
+    v.n1x = v.t1y;
+    v.n1y = -v.t1x;
   }
   if (!(v.l0 > 0)) {
     v.n0x = v.n1x;
@@ -112,19 +157,20 @@ Vertex vertex_rounding(const Model& m, Index b, Index k, double d) {
   double sx = v.n0x + v.n1x, sy = v.n0y + v.n1y;
   const double sl = std::sqrt(sx * sx + sy * sy);
   if (sl > 1e-12) {
-    v.nx = sx / sl;
-    v.ny = sy / sl;
+    const double inv = 1.0 / sl;
+    v.nx = sx * inv;
+    v.ny = sy * inv;
   } else {  // a spike (edges fold back): no meaningful average
     v.nx = v.n0x;
     v.ny = v.n0y;
   }
-  if (!(v.l0 > 0) || !(v.l1 > 0)) return v;
+  if (!(v.l0 > 0) || !(v.l1 > 0)) return;
   // Turning angle theta = 180 deg - interior angle, in (0, pi) at a convex vertex of a CCW ring:
   // sin(theta) = t0 x t1, cos(theta) = t0 . t1; theta > eps <=> cos(theta) < cos(eps). No trig calls:
   // this runs for every contact every step.
-  const double t0x = ax / v.l0, t0y = ay / v.l0, t1x = bx / v.l1, t1y = by / v.l1;
+  const double t0x = -v.n0y, t0y = v.n0x, t1x = v.t1x, t1y = v.t1y;
   const double sin_t = t0x * t1y - t0y * t1x, cos_t = t0x * t1x + t0y * t1y;
-  static const double cos_eps = std::cos(kFlatTurn);
+  const double cos_eps = kCosFlatTurn;
   if (sin_t > 0 && cos_t < cos_eps) {
     v.rounded = true;
     v.dt = std::min(d, 0.5 * std::min(v.l0, v.l1));
@@ -134,18 +180,25 @@ Vertex vertex_rounding(const Model& m, Index b, Index k, double d) {
     v.cx = v.x + v.dt * t1x - v.r * v.n1x;
     v.cy = v.y + v.dt * t1y - v.r * v.n1y;
   }
+}
+
+}  // namespace
+
+Vertex vertex_rounding(const Model& m, Index b, Index k, double d) {
+  Vertex v;
+  round_vertex(m, b, wrap(k, m.blocks.ring_size(b)), d, v);
   return v;
 }
 
 namespace {
 
 // Flat part of edge k (reduced) between vertices with roundings v0 (start) and v1 (end).
-void consider_segment(const Vertex& v0, const Vertex& v1, Index k, double px, double py, double max_dist,
-                      Closest& best) {
-  const double ex = v1.x - v0.x, ey = v1.y - v0.y;
-  const double len = std::sqrt(ex * ex + ey * ey);
+[[gnu::always_inline]] inline void consider_segment(const Vertex& v0, const Vertex& v1, Index k, double px, double py,
+                                                   double max_dist, Closest& best) {
+  // v0's outgoing edge is this edge: its length and tangent are the bits a recomputation would give.
+  const double len = v0.l1;
   if (!(len > 0)) return;
-  const double tx = ex / len, ty = ey / len;
+  const double tx = v0.t1x, ty = v0.t1y;
   const double s = (px - v0.x) * tx + (py - v0.y) * ty;
   const double s0 = v0.rounded ? v0.dt : 0.0;
   const double s1 = len - (v1.rounded ? v1.dt : 0.0);
@@ -161,7 +214,7 @@ void consider_segment(const Vertex& v0, const Vertex& v1, Index k, double px, do
   offer(best, c, max_dist);
 }
 
-inline Index reduce(Index k, Index n) { return ((k % n) + n) % n; }
+inline Index reduce(Index k, Index n) { return wrap(k, n); }
 
 }  // namespace
 
@@ -176,24 +229,12 @@ void consider_edge(const Model& m, Index b, Index k, double px, double py, doubl
   consider_vertex(v1, reduce(k + 1, n), px, py, max_dist, best);
 }
 
+
 namespace {
 
-// Edges k0 .. k0+count-1 of block b with each vertex rounded once (per-step update).
-void consider_window(const Model& m, Index b, Index k0, Index count, double px, double py, double d,
-                     Closest& best) {
-  constexpr Index kMax = 8;
-  const double inf = std::numeric_limits<double>::infinity();
-  const Index n = m.blocks.ring_size(b);
-  Vertex v[kMax + 1];
-  count = std::min(count, kMax);
-  for (Index i = 0; i <= count; ++i) v[i] = vertex_rounding(m, b, k0 + i, d);
-  for (Index i = 0; i < count; ++i) consider_segment(v[i], v[i + 1], reduce(k0 + i, n), px, py, inf, best);
-  for (Index i = 0; i <= count; ++i) consider_vertex(v[i], reduce(k0 + i, n), px, py, inf, best);
-}
-
-}  // namespace
-
-Geometry contact_geometry(const Model& m, Index a, Index ka, Index b, const Closest& c, double d) {
+// Contact geometry with the roundings taken from `vertex(block, local ring index)`.
+template <class VertexOf>
+Geometry geometry_with(const Model& m, Index a, Index ka, Index b, const Closest& c, VertexOf&& vertex) {
   Geometry g;
   g.nx = c.nx;
   g.ny = c.ny;
@@ -201,7 +242,7 @@ Geometry contact_geometry(const Model& m, Index a, Index ka, Index b, const Clos
   const Index corner = ring_at(m, a, ka);
   const double px = m.gp.x[corner], py = m.gp.y[corner];
   if (c.kind == Feature::Arc) {
-    const Vertex va = vertex_rounding(m, a, ka, d);
+    const Vertex& va = vertex(a, ka);
     if (va.rounded) {
       // Corner-corner: both corners rounded, normal along the line of the arc centres.
       g.type = ContactType::CornerCorner;
@@ -221,14 +262,14 @@ Geometry contact_geometry(const Model& m, Index a, Index ka, Index b, const Clos
   Index edge = c.k;
   if (c.kind != Feature::Segment) {
     // Near a vertex: the adjacent edge the corner lies more along.
-    const Vertex vb = vertex_rounding(m, b, c.k, d);
+    const Vertex& vb = vertex(b, c.k);
     const double wx = px - vb.x, wy = py - vb.y;
     const double along_prev = wx * vb.n0x + wy * vb.n0y;
     const double along_next = wx * vb.n1x + wy * vb.n1y;
     edge = along_next >= along_prev ? c.k : c.k - 1;
   }
   const Index n = m.blocks.ring_size(b);
-  edge = ((edge % n) + n) % n;
+  edge = wrap(edge, n);
   g.type = ContactType::CornerEdge;
   g.e0 = ring_at(m, b, edge);
   g.e1 = ring_at(m, b, edge + 1);
@@ -239,9 +280,32 @@ Geometry contact_geometry(const Model& m, Index a, Index ka, Index b, const Clos
   return g;
 }
 
+}  // namespace
+
+Geometry contact_geometry(const Model& m, Index a, Index ka, Index b, const Closest& c, double d) {
+  Vertex scratch;
+  return geometry_with(m, a, ka, b, c, [&](Index blk, Index k) -> const Vertex& {
+    scratch = vertex_rounding(m, blk, k, d);
+    return scratch;
+  });
+}
+
 }  // namespace archdem::contact
 
 namespace archdem {
+
+namespace {
+
+// Roundings of the boundary vertices at the current positions, computed at most once per vertex and
+// per call of update_contact_geometry (a vertex is shared by the windows of all contacts on its
+// edges). Indexed by ring position; `stamp` says in which call an entry was computed.
+struct RoundingCache {
+  std::vector<contact::Vertex> vertex;
+  std::vector<std::uint64_t> stamp;
+  std::uint64_t call = 0;
+};
+
+}  // namespace
 
 void update_contact_geometry(Model& m) {
   using namespace contact;
@@ -251,23 +315,62 @@ void update_contact_geometry(Model& m) {
     throw RunError("update_contact_geometry: block ring index not built (call detect_contacts first)");
   const double d = m.rounding;
   const double inf = std::numeric_limits<double>::infinity();
+  // One cache per thread; it grows only when a model with more boundary vertices comes along.
+  static thread_local RoundingCache cache;
+  const std::size_t nring = m.blocks.ring_gp.size();
+  if (cache.stamp.size() < nring) {
+    cache.vertex.resize(nring);
+    cache.stamp.assign(nring, 0);
+  }
+  const std::uint64_t call = ++cache.call;
+  const Index* ring_offset = m.blocks.ring_offset.data();
+  // Rounding of vertex kk (already reduced) of block blk, computed at most once per call.
+  auto vertex_at = [&](Index blk, Index kk) -> const Vertex& {
+    const std::size_t pos = static_cast<std::size_t>(ring_offset[blk] + kk);
+    if (cache.stamp[pos] != call) {
+      round_vertex(m, blk, kk, d, cache.vertex[pos]);
+      cache.stamp[pos] = call;
+    }
+    return cache.vertex[pos];
+  };
+  auto vertex = [&](Index blk, Index k) -> const Vertex& {
+    return vertex_at(blk, wrap(k, ring_offset[blk + 1] - ring_offset[blk]));
+  };
+  auto whole_ring = [&](Index b, Index n, double px, double py, Closest& best) {
+    for (Index k = 0; k < n; ++k) {
+      const Vertex& v0 = vertex_at(b, k);
+      const Vertex& v1 = vertex_at(b, k + 1 == n ? 0 : k + 1);
+      consider_segment(v0, v1, k, px, py, inf, best);
+      consider_vertex(v0, k, px, py, inf, best);
+      consider_vertex(v1, k + 1 == n ? 0 : k + 1, px, py, inf, best);
+    }
+  };
   for (std::size_t i = 0; i < c.size(); ++i) {
     const Index a = c.block_a[i], b = c.block_b[i];
-    const Index ka = m.blocks.ring_pos[c.corner[i]] - m.blocks.ring_offset[a];
-    const Index kb = m.blocks.ring_pos[c.e0[i]] - m.blocks.ring_offset[b];
+    const Index ka = m.blocks.ring_pos[c.corner[i]] - ring_offset[a];
+    const Index kb = m.blocks.ring_pos[c.e0[i]] - ring_offset[b];
     const double px = m.gp.x[c.corner[i]], py = m.gp.y[c.corner[i]];
-    const Index n = m.blocks.ring_size(b);
+    const Index n = ring_offset[b + 1] - ring_offset[b];
     Closest best;
     // Blocks move little per step: the closest feature stays on the current edge or a neighbour.
     if (n <= 5) {
-      for (Index k = 0; k < n; ++k) consider_edge(m, b, k, px, py, d, inf, best);
+      whole_ring(b, n, px, py, best);
     } else {
-      consider_window(m, b, kb - 2, 5, px, py, d, best);
+      // Window of edges kb-2 .. kb+2: segments first, then the vertices (the order of the offers does
+      // not change the choice, but an early close segment lets far vertices skip their square root).
+      constexpr Index kWindow = 5;
+      const Vertex* v[kWindow + 1];
+      Index kk[kWindow + 1];
+      kk[0] = wrap(kb - 2, n);
+      for (Index j = 1; j <= kWindow; ++j) kk[j] = kk[j - 1] + 1 == n ? 0 : kk[j - 1] + 1;
+      for (Index j = 0; j <= kWindow; ++j) v[j] = &vertex_at(b, kk[j]);
+      for (Index j = 0; j < kWindow; ++j) consider_segment(*v[j], *v[j + 1], kk[j], px, py, inf, best);
+      for (Index j = 0; j <= kWindow; ++j) consider_vertex(*v[j], kk[j], px, py, inf, best);
       if (best.kind == Feature::None)  // deep overlap or a jump: search the whole ring
-        for (Index k = 0; k < n; ++k) consider_edge(m, b, k, px, py, d, inf, best);
+        whole_ring(b, n, px, py, best);
     }
     if (best.kind == Feature::None) continue;  // no region contains the point: keep the last geometry
-    const Geometry g = contact_geometry(m, a, ka, b, best, d);
+    const Geometry g = geometry_with(m, a, ka, b, best, vertex);
     c.type[i] = g.type;
     c.e0[i] = g.e0;
     c.e1[i] = g.e1;

@@ -9,6 +9,7 @@
 
 #include "archdem/contact_detection.hpp"
 #include "archdem/kernels.hpp"
+#include "archdem/zone_law.hpp"
 
 namespace archdem {
 
@@ -39,7 +40,14 @@ const char* phase_name(int p) {
 
 Solver::Solver(CaseSpec& c, Communicator& comm, SolverHooks hooks)
     : c_(c), m_(c.model), comm_(comm), hooks_(std::move(hooks)) {
+  check_materials();
   initialise();
+}
+
+// The kernels use precomputed law constants and do not check materials per zone and step: check
+// them once here (the same InputErrors the laws raise).
+void Solver::check_materials() const {
+  for (const ZoneMaterial& zm : m_.zone_materials) check_zone_material(zm);
 }
 
 Solver::Solver(CaseSpec& c, Communicator& comm, SolverHooks hooks, const SolverState& st)
@@ -49,6 +57,7 @@ Solver::Solver(CaseSpec& c, Communicator& comm, SolverHooks hooks, const SolverS
       st.fy_prev.size() != n || st.uacc.size() != m_.blocks.size())
     throw InputError("restart state does not match the model (" + std::to_string(n) + " gridpoints, " +
                      std::to_string(m_.blocks.size()) + " blocks)");
+  check_materials();
   gravity_mass_ = st.gravity_mass;
   fx_prev_ = st.fx_prev;
   fy_prev_ = st.fy_prev;
@@ -116,6 +125,13 @@ void Solver::initialise() {
 // fy_prev_ are set by the caller.
 void Solver::size_gridpoint_arrays() {
   const std::size_t n = m_.gp.size();
+  owned_mask_.clear();
+  if (hooks_.owns_gridpoint) {
+    owned_mask_.resize(n);
+    for (std::size_t i = 0; i < n; ++i) owned_mask_[i] = hooks_.owns_gridpoint(static_cast<Index>(i)) ? 1 : 0;
+  }
+  term_a_.assign(n, 0.0);
+  term_b_.assign(n, 0.0);
   fmag_.assign(n, 0.0);
   uacc_.assign(m_.blocks.size(), 0.0);
   for (std::size_t i = 0; i < n; ++i) {
@@ -275,75 +291,74 @@ void Solver::compute_ratio_and_alpha(bool measure) {
   const Gridpoints& p = m_.gp;
   const std::size_t n = p.size();
   const bool adaptive = c_.params.damping == DampingKind::Adaptive;
-  if (adaptive) {
-    // Adaptive mass-proportional damping, Cundall's servo ("auto" damping of UDEC): alpha is adjusted
-    // every step so that the power absorbed by damping, P = sum alpha m v^2, stays at a fixed share of
-    // the rate of change of kinetic energy, E' = sum |v . F - alpha m v^2| (per degree of freedom, from
-    // eq 7), over free dofs. In steady motion (a platen driven at constant velocity) E' -> 0 and alpha
-    // falls, so damping does not resist the loading itself (docs/theory.md, "Damping").
-    ExactSum sums(2);
-    auto term = [&](std::size_t i, double& pd, double& ek) {
-      pd = ek = 0;
+  if (!adaptive) alpha_ = 0.0;
+  if (!adaptive && !measure) return;
+  // One ExactSum for everything this step needs (one max and one sum collective), each term evaluated
+  // once: quantities 0, 1 are the damping sums, 2, 3 the typical-force sum and its count.
+  //  - Adaptive mass-proportional damping, Cundall's servo ("auto" damping of UDEC): alpha is adjusted
+  //    every step so that the power absorbed by damping, P = sum alpha m v^2, stays at a fixed share of
+  //    the rate of change of kinetic energy, E' = sum |v . F - alpha m v^2| (per degree of freedom,
+  //    from eq 7), over free dofs. In steady motion (a platen driven at constant velocity) E' -> 0 and
+  //    alpha falls, so damping does not resist the loading itself (docs/theory.md, "Damping").
+  //  - Unbalanced-force ratio (measure): largest nodal unbalanced force over the mean typical nodal
+  //    force, the typical force at a gridpoint being the sum of the magnitudes of all forces on it.
+  ExactSum sums(4);
+  double fmax = 0;
+  double* ta = term_a_.data();
+  double* tb = term_b_.data();
+  for (std::size_t i = 0; i < n; ++i) {
+    if (!owned(i)) continue;
+    const std::uint8_t fix = p.fix[i];
+    if (adaptive) {
+      double num = 0, den = 0;  // damping power, |rate of change of kinetic energy|
       const double mi = inertial_mass_[i];
-      if (!(p.fix[i] & kFixX)) {
+      if (!(fix & kFixX)) {
         const double d = alpha_ * mi * p.vx[i] * p.vx[i];
-        pd += d;
-        ek += std::abs(p.vx[i] * p.fx[i] - d);
+        num += d;
+        den += std::abs(p.vx[i] * p.fx[i] - d);
       }
-      if (!(p.fix[i] & kFixY)) {
+      if (!(fix & kFixY)) {
         const double d = alpha_ * mi * p.vy[i] * p.vy[i];
-        pd += d;
-        ek += std::abs(p.vy[i] * p.fy[i] - d);
+        num += d;
+        den += std::abs(p.vy[i] * p.fy[i] - d);
       }
-    };
-    for (std::size_t i = 0; i < n; ++i) {
-      if (!owned(i)) continue;
-      double a, b;
-      term(i, a, b);
-      sums.observe(0, a);
-      sums.observe(1, b);
+      ta[i] = num;
+      tb[i] = den;
+      sums.observe(0, num);
+      sums.observe(1, den);
     }
-    sums.agree_scale(comm_);
-    for (std::size_t i = 0; i < n; ++i) {
-      if (!owned(i)) continue;
-      double a, b;
-      term(i, a, b);
-      sums.add(0, a);
-      sums.add(1, b);
+    if (measure && fix != kFixXY) {
+      const double fx = (fix & kFixX) ? 0.0 : p.fx[i];
+      const double fy = (fix & kFixY) ? 0.0 : p.fy[i];
+      fmax = std::max(fmax, std::hypot(fx, fy));
+      sums.observe(2, fmag_[i]);
+      sums.observe(3, 1.0);
     }
-    double out[2];
-    sums.finish(comm_, out);
+  }
+  sums.agree_scale(comm_);
+  for (std::size_t i = 0; i < n; ++i) {
+    if (!owned(i)) continue;
+    if (adaptive) {
+      sums.add(0, ta[i]);
+      sums.add(1, tb[i]);
+    }
+    if (measure && p.fix[i] != kFixXY) {
+      sums.add(2, fmag_[i]);
+      sums.add(3, 1.0);
+    }
+  }
+  double out[4];
+  sums.finish(comm_, out);
+  if (adaptive) {
     const double alpha_min = kAutoDampingFloor / dt_, alpha_max = 1.9 / dt_;
     if (alpha_ < alpha_min) alpha_ = alpha_min;
     if (out[0] > kAutoDampingShare * out[1]) alpha_ /= kAutoDampingGain;
     else alpha_ *= kAutoDampingGain;
     alpha_ = std::clamp(alpha_, alpha_min, alpha_max);
-  } else {
-    alpha_ = 0.0;
   }
   if (!measure) return;
-  // Unbalanced-force ratio: largest nodal unbalanced force over the mean typical nodal force, the
-  // typical force at a gridpoint being the sum of the magnitudes of all forces acting on it.
-  double fmax = 0;
-  ExactSum mean(2);
-  for (std::size_t i = 0; i < n; ++i) {
-    if (!owned(i) || p.fix[i] == kFixXY) continue;
-    const double fx = (p.fix[i] & kFixX) ? 0.0 : p.fx[i];
-    const double fy = (p.fix[i] & kFixY) ? 0.0 : p.fy[i];
-    fmax = std::max(fmax, std::hypot(fx, fy));
-    mean.observe(0, fmag_[i]);
-    mean.observe(1, 1.0);
-  }
-  mean.agree_scale(comm_);
-  for (std::size_t i = 0; i < n; ++i) {
-    if (!owned(i) || p.fix[i] == kFixXY) continue;
-    mean.add(0, fmag_[i]);
-    mean.add(1, 1.0);
-  }
-  double out[2];
-  mean.finish(comm_, out);
   comm_.max(std::span<double>(&fmax, 1));
-  const double typical = out[1] > 0 ? out[0] / out[1] : 0.0;
+  const double typical = out[3] > 0 ? out[2] / out[3] : 0.0;
   ratio_ = typical > 0 ? fmax / typical : 0.0;
   if (!std::isfinite(ratio_)) throw RunError("unbalanced-force ratio is not finite at step " + std::to_string(step_));
 }
