@@ -137,7 +137,10 @@ DetectionReport detect_contacts_with_cell(Model& m, bool initial, double cell_si
   }
   mean_edge = nr > 0 ? mean_edge / nr : 1.0;
   // Absolute round-off allowance on distances (well below any physical gap).
-  const double tol = 1e-9 * (mean_edge > 0 ? mean_edge : 1.0);
+  // From the rounding length only, never from the model's own edges: a rank's local model has other
+  // edges than the whole model, and a tolerance that differed between them would make contact decisions
+  // near a threshold depend on the partition.
+  const double tol = d > 0 ? 1e-7 * d : 1e-12;
   // A feature counts up to 2d from the corner: corner-corner gaps (between arc centres) can be
   // <= d while the corner point itself is slightly farther. Edges of such features lie within d' <= d
   // more, hence the query radius 3d.
@@ -294,30 +297,25 @@ DetectionReport detect_contacts_with_cell(Model& m, bool initial, double cell_si
     return (it != found.end() && it->key_corner == corner && it->key_block == block) ? it - found.begin() : -1;
   };
 
-  // 2b. Twins: a corner P of A that coincides with a gridpoint Q of B gives two candidates, (P, B) and
-  // (Q, A), at one physical point. They become one contact carrying both lengths, so that the end of
-  // an interface, where one of the two faces a rounded corner and stays apart, is not lost. The pairing
-  // is made once (when both are new) and kept by the absorber's `twin` field across re-detections.
+  // 2b. Twins: a corner P of A whose facing edge on B ends at a gridpoint Q of B that had the same
+  // reference position as P (a matched pair of the mesh) gives two candidates, (P, B) and (Q, A), at
+  // one physical point. They become one contact carrying both lengths, so that the end of an interface,
+  // where one of the two faces a rounded corner and stays apart, is not lost. The choice uses only the
+  // reference and current geometry (the same on every rank), and the pair must still be within d of each
+  // other: keep the one that touches (smaller gap, to
+  // 1e-3 d), then the smaller corner gid. If the keeper changes, it takes over its twin's history.
   std::vector<GlobalId> twin_of(found.size(), -1);
   std::vector<char> absorbed(found.size(), 0);
   const double coincide = 1e-3 * d + tol;
   for (std::size_t i = 0; i < found.size(); ++i) {
     if (absorbed[i] || twin_of[i] >= 0) continue;
     const auto& f = found[i];
-    const std::ptrdiff_t oi = find_old(f.key_corner, f.key_block);
-    if (oi >= 0) {
-      if (old.twin[oi] >= 0) {  // an established pair: absorb the twin again if it is still found
-        const std::ptrdiff_t j = find_new(old.twin[oi], bl.gid[f.a]);
-        if (j >= 0) { absorbed[j] = 1; length[i] += length[j]; }
-        twin_of[i] = old.twin[oi];
-      }
-      continue;
-    }
     for (Index q : {f.g.e0, f.g.e1}) {
-      if (std::hypot(m.gp.x[q] - m.gp.x[f.corner], m.gp.y[q] - m.gp.y[f.corner]) > coincide) continue;
+      if (std::hypot(m.gp.x0[q] - m.gp.x0[f.corner], m.gp.y0[q] - m.gp.y0[f.corner]) > coincide) continue;
+      // ... and still together (within d): blocks that slid apart no longer share the point.
+      if (std::hypot(m.gp.x[q] - m.gp.x[f.corner], m.gp.y[q] - m.gp.y[f.corner]) > d) continue;
       const std::ptrdiff_t j = find_new(m.gp.gid[q], bl.gid[f.a]);
-      if (j < 0 || absorbed[j] || twin_of[j] >= 0 || find_old(m.gp.gid[q], bl.gid[f.a]) >= 0) continue;
-      // Keep the one that touches (smaller gap, to 1e-3 d), then the smaller corner gid.
+      if (j < 0 || absorbed[j] || twin_of[j] >= 0) continue;
       const auto& g = found[j];
       const bool keep_i = f.g.gap < g.g.gap - coincide ||
                           (std::abs(f.g.gap - g.g.gap) <= coincide && f.key_corner < g.key_corner);
@@ -346,7 +344,6 @@ DetectionReport detect_contacts_with_cell(Model& m, bool initial, double cell_si
   Contacts& c = m.contacts;
   c = Contacts{};
   c.resize(found.size());
-  std::size_t oi = 0;
   for (std::size_t i = 0; i < found.size(); ++i) {
     const auto& f = found[i];
     const BlockKind ka = bl.kind[f.a], kb = bl.kind[f.b];
@@ -370,14 +367,18 @@ DetectionReport detect_contacts_with_cell(Model& m, bool initial, double cell_si
     c.joint[i] = joint;
     c.twin[i] = twin_of[i];
     (f.g.type == ContactType::CornerCorner ? rep.corner_corner : rep.corner_edge)++;
-    const auto key = std::make_pair(f.key_corner, f.key_block);
-    while (oi < old_order.size() && old_key(old_order[oi]) < key) ++oi;
-    if (oi < old_order.size() && old_key(old_order[oi]) == key) {
-      const std::size_t o = old_order[oi++];
+    std::ptrdiff_t found_old = find_old(f.key_corner, f.key_block);
+    double shear_sign = 1.0;
+    if (found_old < 0 && twin_of[i] >= 0) {  // the keeper changed: take over the twin's history; its
+      found_old = find_old(twin_of[i], bl.gid[f.a]);  // normal points the other way, so its shear too
+      shear_sign = -1.0;
+    }
+    if (found_old >= 0) {
+      const std::size_t o = static_cast<std::size_t>(found_old);
       c.gap_ref[i] = old.gap_ref[o];
       c.fn[i] = old.fn[o];
-      c.fs[i] = old.fs[o];
-      c.us[i] = old.us[o];
+      c.fs[i] = shear_sign * old.fs[o];
+      c.us[i] = shear_sign * old.us[o];
       c.state[i] = old.state[o];
       c.failed[i] = old.failed[o];
       c.dilation[i] = o < old.dilation.size() ? old.dilation[o] : 0.0;
