@@ -13,7 +13,18 @@ set(CMAKE_EXPORT_COMPILE_COMMANDS ON)
 
 option(ARCHDEM_SANITIZE "Build with AddressSanitizer and UndefinedBehaviorSanitizer" OFF)
 if(ARCHDEM_SANITIZE)
-  add_compile_options(-fsanitize=address,undefined -fno-omit-frame-pointer)
+  # -fno-sanitize-recover: a UBSan finding fails the test instead of printing and going on.
+  add_compile_options(-fsanitize=address,undefined -fno-sanitize-recover=all -fno-omit-frame-pointer)
+  add_link_options(-fsanitize=address,undefined -fno-sanitize-recover=all)
+endif()
+# libFuzzer targets (fuzz/*.cpp), clang only (docs/robustness.md). Every object gets the fuzzer's
+# coverage instrumentation and ASan+UBSan; only the fuzz executables link libFuzzer's main.
+option(ARCHDEM_FUZZ "Build the libFuzzer targets in fuzz/ (needs clang)" OFF)
+if(ARCHDEM_FUZZ)
+  if(NOT CMAKE_CXX_COMPILER_ID STREQUAL "Clang")
+    message(FATAL_ERROR "ARCHDEM_FUZZ needs clang: cmake -DCMAKE_C_COMPILER=clang -DCMAKE_CXX_COMPILER=clang++ ...")
+  endif()
+  add_compile_options(-fsanitize=fuzzer-no-link,address,undefined -fno-sanitize-recover=all -fno-omit-frame-pointer)
   add_link_options(-fsanitize=address,undefined)
 endif()
 
@@ -55,5 +66,8 @@ endforeach()
 
 # --- tests ---
 enable_testing()
+if(ARCHDEM_FUZZ AND EXISTS ${PROJECT_SOURCE_DIR}/fuzz/CMakeLists.txt)
+  add_subdirectory(fuzz)
+endif()
 include(GoogleTest)
 add_subdirectory(tests)

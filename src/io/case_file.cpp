@@ -5,6 +5,8 @@
 #include <hdf5.h>
 #include <unistd.h>
 
+#include <algorithm>
+#include <array>
 #include <cmath>
 #include <cstdio>
 #include <cstring>
@@ -562,6 +564,81 @@ void csr(const std::string& name, const std::vector<Index>& off, std::size_t row
     bad(name, "last entry " + std::to_string(off.back()) + " differs from the list size " + std::to_string(list_size));
 }
 
+
+// Positive-area overlap of two counter-clockwise triangles by the separating axis theorem: convex
+// polygons overlap unless the projections onto some edge normal are separated. Projection intervals
+// that overlap by at most `tol` (touching, or round-off of coordinates that were meant to coincide)
+// count as separated, so blocks that share an edge or a corner are not an overlap.
+bool triangles_overlap(const std::array<double, 6>& a, const std::array<double, 6>& b, double tol) {
+  for (const auto* t : {&a, &b})
+    for (int k = 0; k < 3; ++k) {
+      const int n = (k + 1) % 3;
+      double nx = (*t)[2 * n + 1] - (*t)[2 * k + 1], ny = -((*t)[2 * n] - (*t)[2 * k]);
+      const double len = std::hypot(nx, ny);
+      if (!(len > 0)) return false;
+      nx /= len;
+      ny /= len;
+      double amin = 1e300, amax = -1e300, bmin = 1e300, bmax = -1e300;
+      for (int i = 0; i < 3; ++i) {
+        const double pa = a[2 * i] * nx + a[2 * i + 1] * ny, pb = b[2 * i] * nx + b[2 * i + 1] * ny;
+        amin = std::min(amin, pa);
+        amax = std::max(amax, pa);
+        bmin = std::min(bmin, pb);
+        bmax = std::max(bmax, pb);
+      }
+      if (std::min(amax, bmax) - std::max(amin, bmin) <= tol) return false;
+    }
+  return true;
+}
+
+// Blocks are the union of their zones (checked: every zone lies in its block and the zones fill the
+// ring's area), so two blocks overlap exactly when a zone of one overlaps a zone of the other.
+// Sweep over zones sorted by their leftmost x: pairs of zones whose bounding boxes overlap by more
+// than `tol` are tested with triangles_overlap. O(n log n + candidate pairs).
+void no_overlapping_blocks(const Model& m) {
+  const auto& g = m.gp;
+  const auto& z = m.zones;
+  const std::size_t nz = z.size();
+  double xlo = 1e300, xhi = -1e300, ylo = 1e300, yhi = -1e300;
+  for (std::size_t i = 0; i < g.size(); ++i) {
+    xlo = std::min(xlo, g.x0[i]);
+    xhi = std::max(xhi, g.x0[i]);
+    ylo = std::min(ylo, g.y0[i]);
+    yhi = std::max(yhi, g.y0[i]);
+  }
+  // 1e-9 of the model size: far above the round-off of coordinates (1e-16 relative) that the builder
+  // meant to coincide, far below any physical overlap (the rounding length is ~1e-2 of a block).
+  const double tol = 1e-9 * std::hypot(xhi - xlo, yhi - ylo);
+  std::vector<std::array<double, 6>> tri(nz);
+  std::vector<std::array<double, 4>> box(nz);  // xmin, xmax, ymin, ymax
+  for (std::size_t e = 0; e < nz; ++e) {
+    auto& b = box[e];
+    b = {1e300, -1e300, 1e300, -1e300};
+    for (int k = 0; k < 3; ++k) {
+      const Index p = z.gp[e][k];
+      tri[e][2 * k] = g.x0[p];
+      tri[e][2 * k + 1] = g.y0[p];
+      b = {std::min(b[0], g.x0[p]), std::max(b[1], g.x0[p]), std::min(b[2], g.y0[p]), std::max(b[3], g.y0[p])};
+    }
+  }
+  std::vector<Index> order(nz);
+  for (std::size_t e = 0; e < nz; ++e) order[e] = static_cast<Index>(e);
+  std::sort(order.begin(), order.end(), [&](Index a, Index b) { return box[a][0] < box[b][0] || (box[a][0] == box[b][0] && a < b); });
+  for (std::size_t i = 0; i < nz; ++i) {
+    const Index a = order[i];
+    for (std::size_t j = i + 1; j < nz; ++j) {
+      const Index b = order[j];
+      if (box[b][0] >= box[a][1] - tol) break;
+      if (z.block[a] == z.block[b]) continue;
+      if (std::min(box[a][3], box[b][3]) - std::max(box[a][2], box[b][2]) <= tol) continue;
+      if (triangles_overlap(tri[a], tri[b], tol)) {
+        const Index ba = std::min(z.block[a], z.block[b]), bb = std::max(z.block[a], z.block[b]);
+        bad("/blocks", "blocks " + std::to_string(ba) + " and " + std::to_string(bb) + " overlap (zones " +
+                           std::to_string(a) + " and " + std::to_string(b) + "); blocks may touch but not overlap");
+      }
+    }
+  }
+}
 }  // namespace
 
 void validate_case(const CaseSpec& c) {
@@ -583,6 +660,8 @@ void validate_case(const CaseSpec& c) {
   const auto& g = m.gp;
   for (auto* v : {&g.x0, &g.y0, &g.vx_fix, &g.vy_fix, &g.fx_load, &g.fy_load, &g.x, &g.y})
     if (v->size() != ngp) bad("/gridpoints", "arrays of different lengths");
+  if (g.fix.size() != ngp || g.block.size() != ngp || g.gid.size() != ngp)
+    bad("/gridpoints", "arrays of different lengths");
   ids_are_indices("/gridpoints/gid", g.gid);
   finite_all("/gridpoints/x0", g.x0);
   finite_all("/gridpoints/y0", g.y0);
@@ -596,6 +675,7 @@ void validate_case(const CaseSpec& c) {
 
   // Zones.
   const auto& z = m.zones;
+  if (z.gid.size() != nz || z.material.size() != nz || z.block.size() != nz) bad("/zones", "arrays of different lengths");
   ids_are_indices("/zones/gid", z.gid);
   for (std::size_t i = 0; i < nz; ++i)
     for (int k = 0; k < 3; ++k)
@@ -626,6 +706,7 @@ void validate_case(const CaseSpec& c) {
   const auto& b = m.blocks;
   ids_are_indices("/blocks/gid", b.gid);
   if (b.material.size() != nb) bad("/blocks/material", "wrong shape");
+  if (b.kind.size() != nb) bad("/blocks/kind", "wrong shape");
   in_range("/blocks/material", b.material, m.zone_materials.size(), "zone materials");
   csr("/blocks/ring_offset", b.ring_offset, nb, b.ring_gp.size());
   csr("/blocks/zone_offset", b.zone_offset, nb, b.zone_list.size());
@@ -642,10 +723,28 @@ void validate_case(const CaseSpec& c) {
       area2 += g.x0[p] * g.y0[q] - g.x0[q] * g.y0[p];
     }
     if (!(area2 > 0)) bad("/blocks/ring_gp", "block " + std::to_string(k) + " boundary ring is not counter-clockwise");
-    for (Index r = b.zone_offset[k]; r < b.zone_offset[k + 1]; ++r)
+    double zone_area = 0;
+    for (Index r = b.zone_offset[k]; r < b.zone_offset[k + 1]; ++r) {
       if (z.block[b.zone_list[r]] != static_cast<Index>(k))
         bad("/blocks/zone_list", "block " + std::to_string(k) + " lists zone " + std::to_string(b.zone_list[r]) + " of another block");
+      const auto& t = z.gp[b.zone_list[r]];
+      zone_area += 0.5 * ((g.x0[t[1]] - g.x0[t[0]]) * (g.y0[t[2]] - g.y0[t[0]]) -
+                          (g.x0[t[2]] - g.x0[t[0]]) * (g.y0[t[1]] - g.y0[t[0]]));
+    }
+    // The zones must fill the ring: the overlap test below works on zones, contacts on rings.
+    // 1e-9 relative: round-off of a sum of many small areas, not a missing zone.
+    if (std::abs(zone_area - 0.5 * area2) > 1e-9 * 0.5 * area2)
+      bad("/blocks/zone_list", "block " + std::to_string(k) + ": its zones cover " + std::to_string(zone_area) +
+                                   " m^2 but its ring encloses " + std::to_string(0.5 * area2) + " m^2");
   }
+  // Zones listed by no block or by two blocks would be missed or doubled.
+  if (b.zone_list.size() != nz) bad("/blocks/zone_list", std::to_string(b.zone_list.size()) + " entries for " + std::to_string(nz) + " zones");
+  {
+    std::vector<char> listed(nz, 0);
+    for (Index e : b.zone_list)
+      if (listed[e]++) bad("/blocks/zone_list", "zone " + std::to_string(e) + " is listed twice");
+  }
+  no_overlapping_blocks(m);
 
   // Materials.
   if (m.zone_materials.empty()) bad("/materials/zone", "no zone materials");

@@ -11,6 +11,7 @@
 #include <vector>
 
 #include "archdem/case_file.hpp"
+#include "archdem/synthetic.hpp"
 #include "archdem/types.hpp"
 #include "build/bridge_generator.hpp"
 #include "build/description.hpp"
@@ -369,5 +370,61 @@ TEST(CaseFile, ValidateNamesTheDatasetInMemory) {
     ADD_FAILURE() << "accepted a stage with an unknown group";
   } catch (const InputError& e) {
     EXPECT_NE(std::string(e.what()).find("/stages/0001@load_group"), std::string::npos) << e.what();
+  }
+}
+
+TEST(CaseFile, RejectsOverlappingBlocks) {
+  // Move block 1 so that its centroid sits on block 0's: the two blocks overlap by most of their area.
+  // The good file itself (blocks touching along shared edges everywhere) is accepted (round trip).
+  expect_rejected(corrupted("overlap.h5",
+                            [](hid_t f) {
+                              auto x = read_dataset<double>(f, "/gridpoints/x0", H5T_NATIVE_DOUBLE);
+                              auto y = read_dataset<double>(f, "/gridpoints/y0", H5T_NATIVE_DOUBLE);
+                              auto blk = read_dataset<int>(f, "/gridpoints/block", H5T_NATIVE_INT);
+                              double c[2][3] = {};
+                              for (std::size_t i = 0; i < x.size(); ++i)
+                                if (blk[i] == 0 || blk[i] == 1) {
+                                  c[blk[i]][0] += x[i];
+                                  c[blk[i]][1] += y[i];
+                                  c[blk[i]][2] += 1;
+                                }
+                              const double dx = c[0][0] / c[0][2] - c[1][0] / c[1][2];
+                              const double dy = c[0][1] / c[0][2] - c[1][1] / c[1][2];
+                              for (std::size_t i = 0; i < x.size(); ++i)
+                                if (blk[i] == 1) {
+                                  x[i] += dx;
+                                  y[i] += dy;
+                                }
+                              replace_dataset(f, "/gridpoints/x0", H5T_NATIVE_DOUBLE, x);
+                              replace_dataset(f, "/gridpoints/y0", H5T_NATIVE_DOUBLE, y);
+                            }),
+                  "/blocks", "overlap (zones");
+}
+
+TEST(CaseFile, OverlapTestSeparatesTouchingFromOverlappingSquares) {
+  // Two unit squares side by side (sharing the edge x = 1) are valid; pushed 1 mm into each other
+  // they overlap; 1 mm apart they are valid again.
+  for (double shift : {0.0, -1e-3, 1e-3}) {
+    CaseSpec c = default_case();
+    Model& m = c.model;
+    m.gp = Gridpoints{};
+    m.zones = Zones{};
+    m.blocks = Blocks{};
+    add_rect_block(m, 0, 0, 1, 1, 2, 2, BlockKind::Voussoir, 0);
+    add_rect_block(m, 1 + shift, 0, 2 + shift, 1, 2, 2, BlockKind::Voussoir, 0);
+    c.groups.clear();
+    c.stages.resize(1);
+    c.stages[0].kind = StageKind::Equilibrium;
+    c.histories.clear();
+    if (shift < 0) {
+      try {
+        validate_case(c);
+        ADD_FAILURE() << "accepted overlapping squares";
+      } catch (const InputError& e) {
+        EXPECT_NE(std::string(e.what()).find("overlap"), std::string::npos) << e.what();
+      }
+    } else {
+      EXPECT_NO_THROW(validate_case(c)) << "shift " << shift;
+    }
   }
 }
