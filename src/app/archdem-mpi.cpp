@@ -7,7 +7,11 @@
 #include <exception>
 #include <filesystem>
 #include <iostream>
+#include <limits>
+#include <cmath>
 #include <string>
+#include <unistd.h>
+#include <vector>
 
 #include "archdem/case_file.hpp"
 #include "archdem/solver.hpp"
@@ -24,7 +28,7 @@ namespace {
 
 void usage(std::FILE* out) {
   std::fputs(
-      "usage: [mpirun -np N] archdem-mpi CASE.h5 [-o OUTDIR] [--max-steps N] [--restart FILE]\n"
+      "usage: [mpirun -np N] archdem-mpi CASE.h5 [-o OUTDIR] [--max-steps N] [--restart FILE] [options]\n"
       "\n"
       "Runs the stages of an archdem case file on N ranks (any N >= 1; without mpirun on one rank).\n"
       "Results do not depend on N (docs/parallel.md). OUTDIR (default: the case name beside the case\n"
@@ -37,12 +41,38 @@ void usage(std::FILE* out) {
       "      --checkpoint FILE        checkpoint file (default OUTDIR/checkpoint.h5)\n"
       "      --checkpoint-every N     write a checkpoint every N steps (default 100000, 0 = never);\n"
       "                               SIGTERM / SIGINT always write one and stop the run\n"
+      "      --stop-after-steps N     behave as if SIGTERM arrived at the first check at or past step N\n"
+      "                               (checkpoint, histories, exit 5): a reproducible interruption\n"
+      "      --progress MODE          auto (default: a live line on a terminal, else log lines every 10 s),\n"
+      "                               line, log or none. Under mpirun stdout is a pseudo-terminal even\n"
+      "                               when mpirun's output goes to a file: use --progress log there\n"
+      "      --quiet                  same as --progress none\n"
+      "\n"
+      "exit status: 0 done, 2 bad input (case, options, checkpoint), 3 a stage hit its step limit\n"
+      "without meeting its criterion, 4 run failure (instability, I/O), 5 interrupted (checkpoint written)\n"
       "  -h, --help          this help\n"
       "      --version       print the version\n",
       out);
 }
 
 volatile std::sig_atomic_t g_stop_signal = 0;
+
+std::string format_duration(double s) {
+  if (!(s >= 0) || s > 1e7) return "?";
+  char buf[32];
+  const long t = static_cast<long>(s + 0.5);
+  if (t >= 3600) std::snprintf(buf, sizeof buf, "%ldh%02ldm", t / 3600, (t / 60) % 60);
+  else if (t >= 60) std::snprintf(buf, sizeof buf, "%ldm%02lds", t / 60, t % 60);
+  else std::snprintf(buf, sizeof buf, "%lds", t);
+  return buf;
+}
+
+// Index of the history `name` in the solver's list, -1 when the case does not record it.
+int history_index(const std::vector<History>& h, const std::string& name) {
+  for (std::size_t i = 0; i < h.size(); ++i)
+    if (h[i].name == name) return static_cast<int>(i);
+  return -1;
+}
 extern "C" void on_stop_signal(int sig) { g_stop_signal = sig; }
 
 // Error on all ranks at once: rank 0 prints it (or the failing rank its own), every rank exits.
@@ -57,10 +87,12 @@ int main(int argc, char** argv) {
   MpiSession session(&argc, &argv);
   MpiCommunicator comm;
   const bool root = comm.rank() == 0;
+  bool tty = isatty(fileno(stdout)) != 0;
   const auto t0 = std::chrono::steady_clock::now();
 
   std::string case_path, outdir, restart, checkpoint_path;
-  std::int64_t max_steps = -1, checkpoint_every = 100000;
+  std::int64_t max_steps = -1, checkpoint_every = 100000, stop_after = -1, inject_nan = -1;
+  bool quiet = false;
   try {
     for (int i = 1; i < argc; ++i) {
       const std::string a = argv[i];
@@ -81,6 +113,22 @@ int main(int argc, char** argv) {
         char* end = nullptr;
         max_steps = std::strtoll(v.c_str(), &end, 10);
         if (!end || *end || max_steps < 0) throw Fail{2, "--max-steps needs a number >= 0, got '" + v + "'"};
+      } else if (a == "--stop-after-steps" || a == "--test-inject-nan") {
+        // --test-inject-nan N (for the tests of the runtime guard, docs/robustness.md): at the first
+        // check at or past step N the velocity of gridpoint 0 becomes NaN.
+        const std::string v = value();
+        char* end = nullptr;
+        const long long n = std::strtoll(v.c_str(), &end, 10);
+        if (!end || *end || n < 0) throw Fail{2, a + " needs a number >= 0, got '" + v + "'"};
+        (a == "--stop-after-steps" ? stop_after : inject_nan) = n;
+      } else if (a == "--quiet") {
+        quiet = true;
+      } else if (a == "--progress") {
+        const std::string v = value();
+        if (v == "none") quiet = true;
+        else if (v == "line") tty = true;
+        else if (v == "log") tty = false;
+        else if (v != "auto") throw Fail{2, "--progress needs auto, line, log or none, got '" + v + "'"};
       } else if (a == "--restart") {
         restart = value();
       } else if (a == "--checkpoint") {
@@ -152,6 +200,8 @@ int main(int argc, char** argv) {
                 global.model.name.c_str(), comm.size(), outdir.c_str());
 
   RunSummary sum;
+  RunCounts by_interface;
+  bool have_counts = false;
   sum.case_name = global.model.name.empty() ? case_path : global.model.name;
   sum.ranks = comm.size();
   sum.gridpoints = static_cast<std::int64_t>(global.model.gp.size());
@@ -212,8 +262,8 @@ int main(int argc, char** argv) {
           ck.stage_step = stage_step;
           ck.done_stages = done;
           write_checkpoint(ck, checkpoint_path);
-          std::printf("\rcheckpoint at step %lld: %s%*s\n", static_cast<long long>(s.steps()), checkpoint_path.c_str(),
-                      20, "");
+          std::printf("%scheckpoint at step %lld: %s\n", tty ? "\r\033[K" : "", static_cast<long long>(s.steps()),
+                      checkpoint_path.c_str());
         } catch (const std::exception& e) {
           err = e.what();
         }
@@ -221,16 +271,37 @@ int main(int argc, char** argv) {
       if (comm.any(!err.empty())) throw RunError(root ? err : "checkpoint failed on rank 0");
     };
     bool interrupted = false;
+    std::int64_t last_checkpoint = -1;  // step of the last checkpoint written by this run
     s.at_check = [&](const StageSpec&, std::int64_t k) {
+      if (inject_nan >= 0 && s.steps() >= inject_nan) {
+        for (std::size_t i = 0; i < d.local().model.gp.size(); ++i)
+          if (d.local().model.gp.gid[i] == 0) d.local().model.gp.vx[i] = std::numeric_limits<double>::quiet_NaN();
+        inject_nan = -1;
+      }
+      const bool simulated = stop_after >= 0 && s.steps() >= stop_after;
+      if (simulated && g_stop_signal == 0) g_stop_signal = SIGTERM;
       const bool stop = comm.any(g_stop_signal != 0);
       if (stop || (next_checkpoint > 0 && s.steps() >= next_checkpoint)) {
         checkpoint(k);
+        last_checkpoint = s.steps();
         if (checkpoint_every > 0) next_checkpoint = (s.steps() / checkpoint_every + 1) * checkpoint_every;
       }
       interrupted = stop;
       return stop;
     };
+    // Progress (rank 0): on a terminal one line rewritten every 0.5 s, otherwise a compact log line
+    // every 10 s. Values from the recorded histories, so no collective call is needed here.
+    const int h_load = history_index(s.histories(), "platen_reaction");
+    const int h_disp = history_index(s.histories(), "platen_uy");
     auto last = std::chrono::steady_clock::now();
+    auto stage_t0 = last;
+    std::int64_t stage_s0 = s.steps();
+    const StageSpec* stage_seen = nullptr;
+    bool line_open = false;
+    auto end_line = [&]() {
+      if (line_open) std::printf("\n");
+      line_open = false;
+    };
     // Fields every field_interval steps (at the first ratio check past each multiple), besides the
     // end of every stage. Set before the writer exists; used only while it does.
     ResultsWriter* writer = nullptr;
@@ -245,28 +316,70 @@ int main(int argc, char** argv) {
         write_fields(*writer, d, comm, groups.back(), sv);
         next_field = (sv.steps() / every + 1) * every;
       }
-      if (!root) return;
+      if (!root || quiet) return;
       const auto now = std::chrono::steady_clock::now();
-      if (std::chrono::duration<double>(now - last).count() < 0.5) return;
+      if (stage_seen != &st) {
+        stage_seen = &st;
+        stage_t0 = now;
+        stage_s0 = sv.steps();
+      }
+      if (std::chrono::duration<double>(now - last).count() < (tty ? 0.5 : 10.0)) return;
       last = now;
-      std::printf("\r[%s] step %lld  t %.4g s  ratio %.3e  remaps %lld   ", st.name.c_str(),
-                  static_cast<long long>(sv.steps()), sv.time(), sv.ratio(), static_cast<long long>(sv.remaps()));
+      const double wall = std::chrono::duration<double>(now - stage_t0).count();
+      const double rate = wall > 0 ? static_cast<double>(sv.steps() - stage_s0) / wall : 0;
+      const auto& h = sv.histories();
+      const double load = h_load >= 0 && !h[h_load].values.empty() ? h[h_load].values.back() : 0;
+      const double disp = h_disp >= 0 && !h[h_disp].values.empty() ? h[h_disp].values.back() : 0;
+      // ETA: a loading stage with a displacement limit from the platen's rate; otherwise the time to
+      // the stage's step budget (an upper bound: equilibrium may come sooner).
+      std::string eta = "?";
+      const std::int64_t stage_step = sv.steps() - stage_s0;
+      if (st.kind == StageKind::Loading && st.max_displacement > 0 && h_disp >= 0 && wall > 1 && std::abs(disp) > 0) {
+        const double dstart = 0;  // displacements are reset at the start of a loading stage
+        const double speed = std::abs(disp - dstart) / wall;
+        eta = format_duration((st.max_displacement - std::abs(disp)) / speed);
+      } else if (rate > 0) {
+        eta = "<" + format_duration(static_cast<double>(st.max_steps - stage_step) / rate);
+      }
+      char buf[256];
+      std::snprintf(buf, sizeof buf, "[%s] step %lld  platen %.3f mm  load %.1f kN  ratio %.2e  %.0f steps/s  ETA %s",
+                    st.name.c_str(), static_cast<long long>(sv.steps()), disp * 1e3, load * 1e-3, sv.ratio(), rate,
+                    eta.c_str());
+      if (tty) {
+        std::printf("\r%-100s", buf);
+        line_open = true;
+      } else {
+        std::printf("%s\n", buf);
+      }
       std::fflush(stdout);
     };
-    ResultsWriter w(outdir + "/results.h5");
+    // Results go to a temporary file renamed over results.h5 at the end: a run that cannot write
+    // (disk full, I/O error) or is killed leaves the results of an earlier run untouched.
+    const std::string results_path = outdir + "/results.h5", partial_path = outdir + "/.results.h5.partial";
+    ResultsWriter w(partial_path);
     writer = &w;
     write_mesh(w, d);
     bool has_loading = false;
     const std::size_t first_stage = restarting ? static_cast<std::size_t>(restart_from.stage_index) : 0;
     for (std::size_t k = 0; k < first_stage; ++k)
       has_loading = has_loading || global.stages[k].kind == StageKind::Loading;
+    std::string run_failure;  // a RunError met by every rank at once (instability, NaN)
     for (std::size_t k = first_stage; k < global.stages.size(); ++k) {
       const StageSpec& st = global.stages[k];
       stage_now = k;
       const std::int64_t budget = max_steps >= 0 ? max_steps - s.steps() : -1;
       if (budget == 0) break;
       const std::int64_t first = (restarting && k == first_stage) ? restart_from.stage_step + 1 : 1;
-      const StageResult r = s.run_stage(st, budget, first);
+      StageResult r;
+      try {
+        r = s.run_stage(st, budget, first);
+      } catch (const RunError& e) {
+        // The solver's guards agree over ranks (Communicator::any), so every rank is here. Keep
+        // the last good checkpoint (no new one of a broken state) and still write the histories.
+        run_failure = e.what();
+        has_loading = has_loading || st.kind == StageKind::Loading;  // report the peak reached so far
+        break;
+      }
       if (interrupted) {
         code = 5;
         sum.status = "interrupted by signal " + std::to_string(static_cast<int>(g_stop_signal)) + " at step " +
@@ -274,9 +387,11 @@ int main(int argc, char** argv) {
         break;
       }
       has_loading = has_loading || st.kind == StageKind::Loading;
-      if (root)
-        std::printf("\rstage %s: %lld steps, %s, ratio %.3e%*s\n", r.name.c_str(), static_cast<long long>(r.steps),
-                    r.stop_reason.c_str(), r.final_ratio, 20, "");
+      if (root) {
+        end_line();
+        std::printf("stage %s: %lld steps, %s, ratio %.3e\n", r.name.c_str(), static_cast<long long>(r.steps),
+                    r.stop_reason.c_str(), r.final_ratio);
+      }
       done.push_back(r);
       sum.stages.push_back({r.name, r.steps, r.reached, r.final_ratio, r.stop_reason});
       groups.push_back("/fields/" + std::to_string(k) + "_" + st.name);
@@ -286,10 +401,32 @@ int main(int argc, char** argv) {
       const bool criterion = st.kind == StageKind::Equilibrium || st.max_displacement > 0 || st.load_drop > 0;
       if (criterion && !r.reached && !truncated && code == 0) {
         code = 3;
-        sum.status = "stage '" + st.name + "' ended at its step limit without meeting its criterion";
+        sum.status = "stage '" + st.name + "' used its whole step budget (" + std::to_string(st.max_steps) +
+                     " steps) without " + (st.kind == StageKind::Equilibrium ? "reaching equilibrium (ratio " : "meeting its stop criterion (ratio ") +
+                     std::to_string(r.final_ratio) + ")";
       }
     }
+    if (root) end_line();
     w.write_histories(s.histories());
+    w.close();
+    if (root) {
+      std::error_code ec;
+      std::filesystem::rename(partial_path, results_path, ec);
+      if (ec) error = "cannot move " + partial_path + " to " + results_path + ": " + ec.message();
+    }
+    if (comm.any(!error.empty())) throw RunError(error.empty() ? "results not written on rank 0" : error);
+    if (!run_failure.empty()) {
+      code = 4;
+      if (root) error = run_failure;
+      if (root) {
+        if (last_checkpoint >= 0)
+          std::fprintf(stderr, "archdem-mpi: last good checkpoint: %s (step %lld)\n", checkpoint_path.c_str(),
+                       static_cast<long long>(last_checkpoint));
+        else if (restarting)
+          std::fprintf(stderr, "archdem-mpi: last good checkpoint: %s (the restart point)\n", restart.c_str());
+        std::fprintf(stderr, "archdem-mpi: histories up to the failure written to %s\n", results_path.c_str());
+      }
+    }
     const RunCounts counts = count_run(d, comm);
     sum.steps = s.steps();
     sum.contacts = counts.contacts;
@@ -304,12 +441,19 @@ int main(int argc, char** argv) {
     sum.rebuilds = d.rebuilds();
     for (int p = 0; p < kPhaseCount; ++p) sum.phase_seconds.emplace_back(phase_name(p), s.phase_seconds()[p]);
     if (root) write_xdmf(outdir + "/results.xdmf", "results.h5", d.global_gridpoints(), d.global_zones(), groups, times);
+    by_interface = counts;
+    have_counts = true;
   } catch (const InputError& e) {
     error = e.what();
     code = 2;
   } catch (const std::exception& e) {
     error = e.what();
     code = 4;
+  }
+  if (root) {
+    // A failed write leaves no partial results beside the earlier ones.
+    std::error_code ec;
+    std::filesystem::remove(outdir + "/.results.h5.partial", ec);
   }
   // A failure inside the collective run is met by every rank (Solver checks agree through
   // Communicator::any); one met by a single rank outside them is reported here.
@@ -328,6 +472,31 @@ int main(int argc, char** argv) {
       if (code == 0) code = 4;
     }
     if (code == 3 || code == 5) std::fprintf(stderr, "archdem-mpi: %s\n", sum.status.c_str());
+    // End summary: what a bridge engineer looks at first.
+    std::printf("\n---- summary ----\n");
+    for (const auto& st : sum.stages)
+      std::printf("stage %-12s %9lld steps  %s\n", st.name.c_str(), static_cast<long long>(st.steps), st.stop_reason.c_str());
+    if (sum.peak_load_kN)
+      std::printf("peak load       %.1f kN (full width %.3g m) at platen displacement %.2f mm\n", *sum.peak_load_kN,
+                  global.model.width, sum.displacement_at_peak_mm.value_or(0));
+    if (!sum.hinges.empty()) {
+      std::printf("hinges         ");
+      for (const auto& h : sum.hinges) std::printf(" %s at x = %.3f m (%s);", h.joint.c_str(), h.x_m, h.face.c_str());
+      std::printf("\n");
+    }
+    if (have_counts) {
+      const auto& c = by_interface;
+      std::printf("contacts        %lld: cracked %lld (ring %lld, ring-fill %lld, fill %lld), slipped %lld (ring %lld, "
+                  "ring-fill %lld, fill %lld)\n",
+                  static_cast<long long>(c.contacts), static_cast<long long>(c.cracked),
+                  static_cast<long long>(c.cracked_by_interface[0]), static_cast<long long>(c.cracked_by_interface[1]),
+                  static_cast<long long>(c.cracked_by_interface[2]), static_cast<long long>(c.slipped),
+                  static_cast<long long>(c.slipped_by_interface[0]), static_cast<long long>(c.slipped_by_interface[1]),
+                  static_cast<long long>(c.slipped_by_interface[2]));
+      std::printf("max displacement %.3f mm\n", c.max_displacement * 1e3);
+    }
+    std::printf("wall time       %s (%.2f s)\n", format_duration(sum.wall_time_s).c_str(), sum.wall_time_s);
+    if (have_counts) std::printf("results         %s/results.h5, results.xdmf, summary.json\n", outdir.c_str());
     std::printf("%s: %lld steps in %.2f s on %d rank(s)\n", code == 0 ? "done" : "FAILED",
                 static_cast<long long>(sum.steps), sum.wall_time_s, comm.size());
   }

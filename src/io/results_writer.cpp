@@ -139,6 +139,20 @@ ResultsWriter::~ResultsWriter() {
 
 void ResultsWriter::flush() { H5Fflush(file_, H5F_SCOPE_GLOBAL); }
 
+void ResultsWriter::close() {
+  int bad = 0;
+  if (file_ >= 0) bad = H5Fclose(file_) < 0 ? 1 : 0;
+  file_ = -1;
+  MPI_Allreduce(MPI_IN_PLACE, &bad, 1, MPI_INT, MPI_LOR, MPI_COMM_WORLD);
+  if (bad) throw RunError("cannot finish writing the results file (disk full or I/O error)");
+}
+
+void ResultsWriter::write_field(const std::string& path, std::size_t n, const std::vector<GlobalId>& gid,
+                                const std::vector<std::int64_t>& v) {
+  if (v.size() != gid.size()) throw std::invalid_argument("write_field: ids and values differ in size");
+  write_by_id(file_, path, H5T_NATIVE_INT64, n, gid, v.data());
+}
+
 void ResultsWriter::write_histories(const std::vector<History>& hs) {
   int rank = 0;
   MPI_Comm_rank(MPI_COMM_WORLD, &rank);

@@ -26,6 +26,8 @@ class ResultsWriter {
                    const std::vector<double>& values);
   void write_field(const std::string& path, std::size_t global_size, const std::vector<GlobalId>& gid,
                    const std::vector<std::uint8_t>& values);
+  void write_field(const std::string& path, std::size_t global_size, const std::vector<GlobalId>& gid,
+                   const std::vector<std::int64_t>& values);
   // Table `path` of global_rows x cols integers; this rank supplies the rows `gid` (ascending),
   // row-major in `values` (mesh connectivity for XDMF).
   void write_table(const std::string& path, std::size_t global_rows, std::size_t cols,
@@ -36,6 +38,9 @@ class ResultsWriter {
   void set_attribute(const std::string& object, const std::string& name, double value);
   void set_attribute(const std::string& object, const std::string& name, const std::string& value);
   void flush();
+  // Closes the file (collective). Throws RunError on every rank when any rank's close failed (data
+  // that HDF5 held back could not be written: disk full, I/O error). The destructor closes silently.
+  void close();
 
  private:
   std::int64_t file_ = -1;  // hid_t

@@ -4,6 +4,9 @@
 #include <cmath>
 #include <tuple>
 
+#define OMPI_SKIP_MPICXX 1
+#include <mpi.h>
+
 #include "archdem/solver.hpp"
 #include "io/results_writer.hpp"
 #include "parallel/decomposition.hpp"
@@ -11,20 +14,35 @@
 
 namespace archdem {
 
+namespace {
+bool comm_rank_is_zero() {
+  int r = 0;
+  MPI_Comm_rank(MPI_COMM_WORLD, &r);
+  return r == 0;
+}
+}  // namespace
+
 RunCounts count_run(const Decomposition& d, MpiCommunicator& comm) {
   Decomposition& dd = const_cast<Decomposition&>(d);
   const Model& m = dd.local().model;
-  std::int64_t n[3] = {0, 0, 0};
+  // [0..2] all contacts, cracked, slipped; then cracked and slipped per interface kind.
+  std::int64_t n[3 + 2 * kInterfaceKinds] = {};
   for (Index i : d.reported_contacts()) {
+    const int k = static_cast<int>(interface_kind(m.blocks.kind[m.contacts.block_a[i]], m.blocks.kind[m.contacts.block_b[i]]));
     ++n[0];
-    if (m.contacts.state[i] & kContactTension) ++n[1];
-    if (m.contacts.state[i] & kContactSlipPast) ++n[2];
+    if (m.contacts.state[i] & kContactTension) ++n[1], ++n[3 + k];
+    if (m.contacts.state[i] & kContactSlipPast) ++n[2], ++n[3 + kInterfaceKinds + k];
   }
   comm.sum(n);
   double umax = 0;
   for (Index i : d.reported_gridpoints()) umax = std::max(umax, std::hypot(m.gp.ux[i], m.gp.uy[i]));
   comm.max(std::span<double>(&umax, 1));
-  return {n[0], n[1], n[2], umax};
+  RunCounts r{n[0], n[1], n[2], umax, {}, {}};
+  for (int k = 0; k < kInterfaceKinds; ++k) {
+    r.cracked_by_interface[k] = n[3 + k];
+    r.slipped_by_interface[k] = n[3 + kInterfaceKinds + k];
+  }
+  return r;
 }
 
 void write_mesh(ResultsWriter& w, Decomposition& d) {
@@ -45,6 +63,26 @@ void write_mesh(ResultsWriter& w, Decomposition& d) {
   }
   w.write_field("/mesh/x0", d.global_gridpoints(), gid, x0);
   w.write_field("/mesh/y0", d.global_gridpoints(), gid, y0);
+  // Static topology for post-processing (archdem-report draws blocks and classifies contacts):
+  // the block of every gridpoint and zone, and the kind of every block. Rank 0 holds the global
+  // topology and writes all of it; the other ranks take part in the collective writes with nothing.
+  const Model& gm = d.global().model;
+  const bool root = comm_rank_is_zero();
+  auto all_ids = [&](std::size_t n) {
+    std::vector<GlobalId> ids;
+    if (root)
+      for (std::size_t i = 0; i < n; ++i) ids.push_back(static_cast<GlobalId>(i));
+    return ids;
+  };
+  auto as_int64 = [&](const auto& src) {
+    std::vector<std::int64_t> v;
+    if (root)
+      for (const auto& x : src) v.push_back(static_cast<std::int64_t>(x));
+    return v;
+  };
+  w.write_field("/mesh/gp_block", gm.gp.size(), all_ids(gm.gp.size()), as_int64(gm.gp.block));
+  w.write_field("/mesh/zone_block", gm.zones.size(), all_ids(gm.zones.size()), as_int64(gm.zones.block));
+  w.write_field("/mesh/block_kind", gm.blocks.size(), all_ids(gm.blocks.size()), as_int64(gm.blocks.kind));
 }
 
 void write_fields(ResultsWriter& w, Decomposition& d, MpiCommunicator& comm, const std::string& group,

@@ -1,5 +1,6 @@
 #pragma once
 // Field output and end-of-run counts of a decomposed run (collective).
+#include <array>
 #include <cstdint>
 #include <string>
 
@@ -15,7 +16,11 @@ struct RunCounts {
   std::int64_t cracked = 0;   // opened in tension at some time (kContactTension)
   std::int64_t slipped = 0;   // slipped at some time (kContactSlipPast)
   double max_displacement = 0;  // largest |u| of any gridpoint, m
+  // The same counts by InterfaceKind (0 mortar = ring joints, 1 ring-backfill, 2 backfill-backfill,
+  // 3 platen-backfill, 4 generic).
+  std::array<std::int64_t, 5> cracked_by_interface{}, slipped_by_interface{};
 };
+constexpr int kInterfaceKinds = 5;
 
 RunCounts count_run(const Decomposition& d, MpiCommunicator& comm);
 

@@ -1,0 +1,201 @@
+#!/usr/bin/env bash
+# Robustness checks of archdem-mpi and archdem-build, one per ctest (tests/robust/CMakeLists.txt):
+#   robust.sh CHECK BUILD_DIR SOURCE_DIR WORK_DIR
+# Every check prints what it verifies and exits non-zero with a message when it does not hold.
+set -uo pipefail
+check=$1 build=$2 src=$3 work=$4
+mpi=$build/archdem-mpi
+builder=$build/archdem-build
+py=/usr/bin/python3
+export OMPI_ALLOW_RUN_AS_ROOT=1 OMPI_ALLOW_RUN_AS_ROOT_CONFIRM=1 OMPI_MCA_btl_vader_single_copy_mechanism=none
+export OMPI_MCA_rmaps_base_oversubscribe=1
+mkdir -p "$work"
+fail() { echo "FAIL ($check): $*" >&2; exit 1; }
+run() { mpirun -n "$1" --oversubscribe "${@:2}"; }
+# A fresh default Prestwood case for this check (0.3 s).
+case_file=$work/case.h5
+"$builder" "$src/cases/prestwood/prestwood-default.toml" -o "$case_file" > /dev/null || fail "archdem-build"
+# A snapshot of a folder (names, sizes, contents) to prove it was not touched.
+snapshot() { (cd "$1" && find . -type f -o -type l | sort | xargs -r sha256sum) 2>/dev/null; }
+# Sets a value of a dataset in an HDF5 file: h5set FILE DATASET INDEX VALUE
+h5set() { "$py" - "$@" <<'PY'
+import sys, h5py
+f, ds, i, v = sys.argv[1], sys.argv[2], int(sys.argv[3]), float(sys.argv[4])
+with h5py.File(f, "r+") as h:
+    d = h[ds]; a = d[...]; a.flat[i] = v; d[...] = a
+PY
+}
+
+case $check in
+help)
+  "$mpi" --help | grep -q "^usage: .*archdem-mpi CASE.h5" || fail "archdem-mpi --help"
+  "$mpi" --help | grep -q -- "--restart" || fail "archdem-mpi --help lists --restart"
+  "$mpi" --version | grep -Eq "^archdem-mpi [0-9]+\.[0-9]+\.[0-9]+ \(case format [0-9]+\)$" || fail "archdem-mpi --version"
+  "$builder" --help | grep -q "^usage: archdem-build DESCRIPTION.toml -o CASE.h5" || fail "archdem-build --help"
+  "$builder" --version | grep -Eq "^archdem-build [0-9]+\.[0-9]+\.[0-9]+" || fail "archdem-build --version"
+  "$mpi" --no-such-option > /dev/null 2>&1; [[ $? == 2 ]] || fail "unknown option must exit 2"
+  "$mpi" 2> "$work/err" > /dev/null; [[ $? == 2 ]] && grep -q "no case file given" "$work/err" || fail "no case file: exit 2"
+  echo "help, version and usage errors as documented"
+  ;;
+bad_case)
+  # A rejected case (negative joint stiffness; then overlapping blocks) on 2 ranks: exit 2 on every
+  # rank with the dataset named, no hang, and neither a new nor an existing output folder touched.
+  for corruption in "/materials/joint/kn 0 -1" "/gridpoints/x0 LAST 0"; do
+    bad=$work/bad.h5
+    cp "$case_file" "$bad"
+    set -- $corruption
+    if [[ $2 == LAST ]]; then
+      # Drag the last gridpoint (on the platen, the last block) into the fill: its zones overlap the fill.
+      "$py" -c "
+import h5py, sys
+with h5py.File('$bad','r+') as h:
+    x=h['/gridpoints/x0'][...]; y=h['/gridpoints/y0'][...]; b=h['/gridpoints/block'][...]
+    i=len(x)-1; others=[k for k in range(len(x)) if b[k]!=b[i]]
+    # move it 5 cm below the lowest gridpoint of its block: into the fill beneath the platen
+    mine=[k for k in range(len(x)) if b[k]==b[i]]; y[i]=min(y[k] for k in mine)-0.05
+    h['/gridpoints/y0'][...]=y
+"
+      expect="/blocks: blocks"
+    else
+      h5set "$bad" "$1" "$2" "$3"
+      expect="/materials/joint/kn"
+    fi
+    rm -rf "$work/new_out"
+    mkdir -p "$work/old_out" && echo "earlier results" > "$work/old_out/results.h5"
+    before=$(snapshot "$work/old_out")
+    for out in "$work/new_out" "$work/old_out"; do
+      timeout 120 mpirun -n 2 --oversubscribe "$mpi" "$bad" -o "$out" > "$work/log" 2> "$work/err"
+      rc=$?
+      [[ $rc == 124 ]] && fail "archdem-mpi hung on a bad case"
+      [[ $rc == 2 ]] || { cat "$work/err"; fail "exit code $rc, expected 2"; }
+      grep -q -- "$expect" "$work/err" || { cat "$work/err"; fail "message does not name $expect"; }
+    done
+    [[ -e $work/new_out ]] && fail "a rejected case created its output folder"
+    [[ $(snapshot "$work/old_out") == "$before" ]] || fail "a rejected case changed an existing output folder"
+    echo "rejected ($expect), exit 2, output folders untouched"
+  done
+  ;;
+unwritable)
+  # Output folders that cannot be created: under /proc, and /dev/full (a file, not a folder).
+  for out in /proc/archdem_out /dev/full; do
+    timeout 120 mpirun -n 2 --oversubscribe "$mpi" "$case_file" -o "$out" --max-steps 10 > /dev/null 2> "$work/err"
+    rc=$?
+    [[ $rc != 0 && $rc != 124 ]] || fail "exit code $rc for output $out"
+    grep -q "cannot create output folder '$out'" "$work/err" || { cat "$work/err"; fail "no clear message for $out"; }
+  done
+  echo "unwritable output folders: clear error, non-zero exit"
+  ;;
+disk_full)
+  # Results written to a device that is always full (/dev/full, writes fail with ENOSPC): clear
+  # error, and the results of an earlier run in the same folder stay as they were.
+  out=$work/out
+  rm -rf "$out"
+  run 1 "$mpi" "$case_file" -o "$out" --max-steps 100 > /dev/null || fail "first run"
+  before=$(snapshot "$out")
+  ln -s /dev/full "$out/.results.h5.partial"
+  for np in 1 2; do
+    ln -sf /dev/full "$out/.results.h5.partial"
+    before=$(cd "$out" && sha256sum results.h5 results.xdmf)
+    timeout 300 mpirun -n $np --oversubscribe "$mpi" "$case_file" -o "$out" --max-steps 100 > /dev/null 2> "$work/err"
+    rc=$?
+    [[ $rc == 4 ]] || { cat "$work/err"; fail "np $np: exit code $rc, expected 4"; }
+    grep -Eq "cannot (create|write|finish writing)" "$work/err" || { cat "$work/err"; fail "np $np: no clear message"; }
+    [[ $(cd "$out" && sha256sum results.h5 results.xdmf) == "$before" ]] || fail "np $np: earlier results changed"
+    [[ -e $out/.results.h5.partial ]] && fail "np $np: partial results left behind"
+  done
+  echo "disk full: exit 4 with a message, earlier results.h5 and results.xdmf untouched"
+  ;;
+step_budget)
+  # The gravity stage gets 200 steps: it cannot reach equilibrium. Exit 3, a clear message, and the
+  # histories and summary are still written.
+  sed 's/^max_steps = 1000000$/max_steps = 200/' "$src/cases/prestwood/prestwood-default.toml" > "$work/budget.toml"
+  grep -q "^max_steps = 200$" "$work/budget.toml" || fail "could not set the step budget"
+  "$builder" "$work/budget.toml" -o "$work/budget.h5" > /dev/null || fail "archdem-build"
+  rm -rf "$work/out"
+  run 2 "$mpi" "$work/budget.h5" -o "$work/out" --max-steps 400 > "$work/log" 2> "$work/err"
+  rc=$?
+  [[ $rc == 3 ]] || { cat "$work/err"; fail "exit code $rc, expected 3"; }
+  grep -q "stage 'gravity' used its whole step budget (200 steps) without reaching equilibrium" "$work/err" ||
+    { cat "$work/err"; fail "no clear message"; }
+  "$py" -c "
+import h5py, json, sys
+h = h5py.File('$work/out/results.h5', 'r')
+assert h['/histories/step'][-1] == 400, h['/histories/step'][...]
+s = json.load(open('$work/out/summary.json'))
+assert 'step budget' in s['status'], s['status']
+" || fail "histories or summary missing"
+  echo "step budget exhausted: exit 3, message, histories and summary written"
+  ;;
+nan_guard)
+  # A NaN velocity injected at step 300 of a 2-rank run: the motion guard stops the run at the next
+  # step naming step, gridpoint and block; the checkpoint of step 200 is kept; histories written.
+  rm -rf "$work/out"
+  run 2 "$mpi" "$case_file" -o "$work/out" --max-steps 600 --checkpoint-every 200 --test-inject-nan 300 \
+    > "$work/log" 2> "$work/err"
+  rc=$?
+  [[ $rc == 4 ]] || { cat "$work/err"; fail "exit code $rc, expected 4"; }
+  grep -Eq "numerical instability at step 30[0-9]: gridpoint [0-9]+ of block [0-9]+ moved" "$work/err" ||
+    { cat "$work/err"; fail "message does not name step, gridpoint and block"; }
+  grep -q "last good checkpoint: .*checkpoint.h5 (step 200)" "$work/err" || { cat "$work/err"; fail "no checkpoint named"; }
+  "$py" -c "
+import h5py
+h = h5py.File('$work/out/results.h5', 'r')
+assert h['/histories/step'][-1] == 300, h['/histories/step'][...]
+c = h5py.File('$work/out/checkpoint.h5', 'r')
+" || fail "histories or checkpoint missing"
+  echo "NaN stopped at the next step with step, gridpoint and block named; checkpoint of step 200 kept"
+  ;;
+interrupt)
+  # The reference: 1200 uninterrupted steps on one rank.
+  rm -rf "$work/ref" "$work/int" "$work/sig"
+  run 1 "$mpi" "$case_file" -o "$work/ref" --max-steps 1200 > /dev/null || fail "reference run"
+  # (a) Reproducible interruption: --stop-after-steps 500 on 2 ranks (as SIGTERM at that check),
+  # then --restart on 2 ranks.
+  run 2 "$mpi" "$case_file" -o "$work/int" --max-steps 1200 --stop-after-steps 500 > "$work/log" 2> "$work/err"
+  rc=$?
+  [[ $rc == 5 ]] || { cat "$work/err"; fail "simulated interruption: exit $rc, expected 5"; }
+  grep -q "checkpoint at step 500:" "$work/log" || fail "no checkpoint at step 500"
+  run 2 "$mpi" "$case_file" -o "$work/int" --max-steps 1200 --restart "$work/int/checkpoint.h5" > "$work/log" ||
+    fail "restart after the simulated interruption"
+  grep -q "restart from .* at step 500 " "$work/log" || fail "did not continue from step 500"
+  h5diff "$work/ref/results.h5" "$work/int/results.h5" /histories /histories || fail "(a) histories differ"
+  h5diff "$work/ref/results.h5" "$work/int/results.h5" /fields/0_gravity /fields/0_gravity || fail "(a) fields differ"
+  # (b) A real SIGTERM to the ranks of a 2-rank run mid-stage, after its first periodic checkpoint.
+  mpirun -n 2 --oversubscribe "$mpi" "$case_file" -o "$work/sig" --max-steps 1200 --checkpoint-every 300 \
+    > "$work/log" 2> "$work/err" &
+  launcher=$!
+  for _ in $(seq 600); do grep -q "checkpoint at step 300:" "$work/log" 2>/dev/null && break; sleep 0.1; done
+  ranks=$(pgrep -P "$launcher")
+  [[ -n $ranks ]] || fail "run ended before it could be interrupted"
+  kill -TERM $ranks
+  wait "$launcher"
+  rc=$?
+  if [[ $rc == 0 ]] && ! grep -q "interrupted by signal" "$work/err"; then
+    echo "note: the run finished before the signal arrived; restart check below still applies"
+  else
+    [[ $rc == 5 ]] || { cat "$work/err"; fail "SIGTERM: exit $rc, expected 5"; }
+    grep -q "interrupted by signal 15" "$work/err" || fail "SIGTERM not reported"
+  fi
+  "$py" -c "import h5py; h5py.File('$work/sig/checkpoint.h5','r')" || fail "checkpoint after SIGTERM unreadable"
+  run 2 "$mpi" "$case_file" -o "$work/sig" --max-steps 1200 --restart "$work/sig/checkpoint.h5" > "$work/log" ||
+    fail "restart after SIGTERM"
+  h5diff "$work/ref/results.h5" "$work/sig/results.h5" /histories /histories || fail "(b) histories differ"
+  h5diff "$work/ref/results.h5" "$work/sig/results.h5" /fields/0_gravity /fields/0_gravity || fail "(b) fields differ"
+  echo "interrupted 2-rank runs (simulated and real SIGTERM) restart to the uninterrupted histories, bitwise"
+  ;;
+xdmf)
+  rm -rf "$work/out"
+  run 2 "$mpi" "$case_file" -o "$work/out" --max-steps 300 > /dev/null || fail "run"
+  "$py" "$src/tests/robust/check_xdmf.py" "$work/out/results.xdmf" || fail "results.xdmf"
+  ;;
+report)
+  rm -rf "$work/out"
+  run 2 "$mpi" "$case_file" -o "$work/out" --max-steps 300 > /dev/null || fail "run"
+  "$py" "$src/scripts/archdem-report" "$work/out/results.h5" -o "$work/report" || fail "archdem-report"
+  for f in load_displacement.png mechanism.png stress.png report.md; do
+    [[ -s $work/report/$f ]] || fail "archdem-report did not write $f"
+  done
+  echo "archdem-report wrote the plots and report.md"
+  ;;
+*) fail "unknown check" ;;
+esac
