@@ -168,7 +168,11 @@ int main(int argc, char** argv) {
   auto agree = [&](int fail_code) {
     const bool bad = comm.any(!error.empty());
     if (!bad) return true;
-    if (!error.empty()) std::fprintf(stderr, "archdem-mpi: error (rank %d): %s\n", comm.rank(), error.c_str());
+    // Every rank reads the same case: when rank 0 failed, its message stands for all.
+    const bool root_failed = comm.any(root && !error.empty());
+    if (!error.empty() && (root || !root_failed))
+      std::fprintf(stderr, "archdem-mpi: error%s: %s\n", root ? "" : (" (rank " + std::to_string(comm.rank()) + ")").c_str(),
+                   error.c_str());
     code = fail_code;
     return false;
   };
@@ -448,6 +452,9 @@ int main(int argc, char** argv) {
     code = 2;
   } catch (const std::exception& e) {
     error = e.what();
+    if (results_io_failed())
+      error = "writing " + outdir + "/.results.h5.partial failed (disk full or I/O error?): " + error +
+              "; results of an earlier run in " + outdir + " are untouched";
     code = 4;
   }
   if (root) {
@@ -503,5 +510,12 @@ int main(int argc, char** argv) {
   // Exit codes agree across ranks.
   double c = code;
   comm.max(std::span<double>(&c, 1));
+  if (comm.any(results_io_failed())) {
+    // HDF5 cannot shut down with a results file it failed to write (see results_io_failed).
+    std::fflush(stdout);
+    std::fflush(stderr);
+    comm.any(false);  // everyone has reported before anyone leaves
+    std::_Exit(static_cast<int>(c));
+  }
   return static_cast<int>(c);
 }

@@ -16,6 +16,15 @@ namespace archdem {
 
 namespace {
 
+// Set when a write to a results file failed (disk full, I/O error): HDF5 1.10 cannot close such a
+// file (H5Fclose fails, and any later close, including the one inside MPI_Finalize, crashes).
+bool g_io_failed = false;
+
+[[noreturn]] void write_failed(const std::string& what) {
+  g_io_failed = true;
+  throw RunError(what);
+}
+
 struct H5 {  // closes an HDF5 handle
   hid_t id;
   herr_t (*close)(hid_t);
@@ -25,7 +34,7 @@ struct H5 {  // closes an HDF5 handle
 };
 
 hid_t checked(hid_t id, const std::string& what) {
-  if (id < 0) throw RunError("HDF5: cannot " + what);
+  if (id < 0) write_failed("HDF5: cannot " + what);
   return id;
 }
 
@@ -83,7 +92,7 @@ void write_by_id(hid_t file, const std::string& path, hid_t type, std::size_t n,
   H5 mspace{memory_space(gid.size()), H5Sclose};
   H5 dxpl{H5Pcreate(H5P_DATASET_XFER), H5Pclose};
   H5Pset_dxpl_mpio(dxpl.id, H5FD_MPIO_COLLECTIVE);
-  if (H5Dwrite(dset.id, type, mspace.id, fspace.id, dxpl.id, values) < 0) throw RunError("HDF5: cannot write " + path);
+  if (H5Dwrite(dset.id, type, mspace.id, fspace.id, dxpl.id, values) < 0) write_failed("HDF5: cannot write " + path);
 }
 
 // Rows `gid` of a rows x cols table (runs of consecutive rows as hyperslabs).
@@ -122,6 +131,9 @@ hid_t mpio_access() {
 }  // namespace
 
 ResultsWriter::ResultsWriter(const std::string& path) {
+  // Our messages name what failed; HDF5's own error stack (dozens of lines per failed write) is not
+  // printed.
+  H5Eset_auto2(H5E_DEFAULT, nullptr, nullptr);
   H5 fapl{mpio_access(), H5Pclose};
   file_ = H5Fcreate(path.c_str(), H5F_ACC_TRUNC, H5P_DEFAULT, fapl.id);
   int bad = file_ < 0 ? 1 : 0;
@@ -133,15 +145,26 @@ ResultsWriter::ResultsWriter(const std::string& path) {
   }
 }
 
-ResultsWriter::~ResultsWriter() {
-  if (file_ >= 0) H5Fclose(file_);
+// Closes a results file, once. After a failed write the file is left open: closing it would fail
+// and leave HDF5 in a state where any later close crashes; the process then ends through
+// results_io_failed() (archdem-mpi) without MPI_Finalize.
+static bool close_file(hid_t f) {
+  if (f < 0) return true;
+  if (g_io_failed) return false;
+  const bool ok = H5Fclose(f) >= 0;
+  if (!ok) g_io_failed = true;
+  return ok;
 }
+
+bool results_io_failed() { return g_io_failed; }
+
+ResultsWriter::~ResultsWriter() { close_file(file_); }
 
 void ResultsWriter::flush() { H5Fflush(file_, H5F_SCOPE_GLOBAL); }
 
 void ResultsWriter::close() {
   int bad = 0;
-  if (file_ >= 0) bad = H5Fclose(file_) < 0 ? 1 : 0;
+  bad = close_file(file_) ? 0 : 1;
   file_ = -1;
   MPI_Allreduce(MPI_IN_PLACE, &bad, 1, MPI_INT, MPI_LOR, MPI_COMM_WORLD);
   if (bad) throw RunError("cannot finish writing the results file (disk full or I/O error)");
@@ -193,7 +216,7 @@ void ResultsWriter::write_table(const std::string& path, std::size_t rows, std::
   H5 dxpl{H5Pcreate(H5P_DATASET_XFER), H5Pclose};
   H5Pset_dxpl_mpio(dxpl.id, H5FD_MPIO_COLLECTIVE);
   if (H5Dwrite(dset.id, H5T_NATIVE_INT64, mspace.id, fspace.id, dxpl.id, v.data()) < 0)
-    throw RunError("HDF5: cannot write " + path);
+    write_failed("HDF5: cannot write " + path);
 }
 
 std::vector<double> ResultsWriter::read_field(const std::string& path, const std::vector<GlobalId>& gid) {

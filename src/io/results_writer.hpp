@@ -52,6 +52,11 @@ class ResultsWriter {
 void write_xdmf(const std::string& path, const std::string& h5_name, std::size_t gridpoints, std::size_t zones,
                 const std::vector<std::string>& groups, const std::vector<double>& times);
 
+// True once a write to a results file failed (disk full, I/O error). HDF5 1.10 then cannot close
+// the file, and its shutdown inside MPI_Finalize would crash: the caller must end the process
+// without MPI_Finalize (std::_Exit) after reporting.
+bool results_io_failed();
+
 // Opens an existing results file for collective reading (tests, restart tools).
 std::vector<double> read_field_collective(const std::string& file, const std::string& path,
                                           const std::vector<GlobalId>& gid);

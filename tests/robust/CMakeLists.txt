@@ -5,5 +5,5 @@ foreach(check help bad_case unwritable disk_full step_budget nan_guard interrupt
   add_test(NAME robust.${check}
            COMMAND ${BASH} ${CMAKE_CURRENT_SOURCE_DIR}/robust.sh ${check} ${PROJECT_BINARY_DIR} ${PROJECT_SOURCE_DIR}
                    ${CMAKE_CURRENT_BINARY_DIR}/${check})
-  set_tests_properties(robust.${check} PROPERTIES LABELS robust TIMEOUT 600 PROCESSORS 2)
+  set_tests_properties(robust.${check} PROPERTIES LABELS "robust;mpi" TIMEOUT 600 PROCESSORS 2)
 endforeach()

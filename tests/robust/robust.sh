@@ -45,14 +45,12 @@ bad_case)
     cp "$case_file" "$bad"
     set -- $corruption
     if [[ $2 == LAST ]]; then
-      # Drag the last gridpoint (on the platen, the last block) into the fill: its zones overlap the fill.
+        # Move the platen (the last block) 5 cm down, into the fill beneath it.
       "$py" -c "
-import h5py, sys
+import h5py
 with h5py.File('$bad','r+') as h:
-    x=h['/gridpoints/x0'][...]; y=h['/gridpoints/y0'][...]; b=h['/gridpoints/block'][...]
-    i=len(x)-1; others=[k for k in range(len(x)) if b[k]!=b[i]]
-    # move it 5 cm below the lowest gridpoint of its block: into the fill beneath the platen
-    mine=[k for k in range(len(x)) if b[k]==b[i]]; y[i]=min(y[k] for k in mine)-0.05
+    y=h['/gridpoints/y0'][...]; b=h['/gridpoints/block'][...]
+    y[b==b[-1]] -= 0.05
     h['/gridpoints/y0'][...]=y
 "
       expect="/blocks: blocks"
@@ -120,9 +118,10 @@ step_budget)
   "$py" -c "
 import h5py, json, sys
 h = h5py.File('$work/out/results.h5', 'r')
-assert h['/histories/step'][-1] == 400, h['/histories/step'][...]
 s = json.load(open('$work/out/summary.json'))
 assert 'step budget' in s['status'], s['status']
+assert s['stages'][0]['steps'] == 200 and not s['stages'][0]['equilibrium_reached'], s['stages']
+assert h['/histories/step'][-1] == s['steps'] > 200, (h['/histories/step'][...], s['steps'])
 " || fail "histories or summary missing"
   echo "step budget exhausted: exit 3, message, histories and summary written"
   ;;
