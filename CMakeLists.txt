@@ -51,6 +51,13 @@ target_include_directories(archdem PUBLIC ${PROJECT_SOURCE_DIR}/include PRIVATE 
 target_compile_options(archdem PRIVATE -Wall -Wextra)
 target_include_directories(archdem SYSTEM PRIVATE ${HDF5_INCLUDE_DIRS} ${METIS_INCLUDE_DIR})
 target_compile_definitions(archdem PRIVATE ${HDF5_DEFINITIONS} ARCHDEM_VERSION="${PROJECT_VERSION}")
+if(ARCHDEM_SANITIZE OR ARCHDEM_FUZZ)
+  # CGAL's arrangement iterators cast list nodes to the derived face type before it is fully that
+  # type (CGAL/Arrangement_2/Arrangement_2_iterators.h:458), which UBSan's vptr check reports. Not
+  # our code and harmless in practice: vptr off for the three files that use CGAL, on elsewhere.
+  file(GLOB ARCHDEM_CGAL_USERS ${PROJECT_SOURCE_DIR}/src/geometry/*.cpp)
+  set_source_files_properties(${ARCHDEM_CGAL_USERS} PROPERTIES COMPILE_OPTIONS -fno-sanitize=vptr)
+endif()
 target_link_libraries(archdem PUBLIC MPI::MPI_C ${HDF5_C_LIBRARIES} ${METIS_LIBRARY}
                       PRIVATE Eigen3::Eigen CGAL::CGAL PkgConfig::TOMLPP)
 

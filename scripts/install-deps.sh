@@ -13,6 +13,7 @@ PACKAGES=(
   libtomlplusplus-dev                        # TOML parser for case descriptions (with line numbers)
   libgtest-dev googletest                    # unit tests
   python3-h5py python3-numpy python3-matplotlib   # plotting and report scripts (/usr/bin/python3)
+  clang libclang-rt-14-dev                   # sanitizer + libFuzzer build (scripts/test-sanitize.sh)
 )
 
 missing=()
