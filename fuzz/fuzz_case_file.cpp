@@ -1,9 +1,11 @@
 // libFuzzer target: bytes -> temporary HDF5 file -> read_case. An InputError is the expected answer
 // to bad input; anything else (a crash, another exception, a sanitizer report) is a bug.
 //
-// Two modes, chosen by the input:
-//  - an input that starts with the HDF5 signature is written as it is (raw file fuzzing: the corpus
-//    holds small case files, libFuzzer mutates their bytes);
+// Two modes:
+//  - with ARCHDEM_FUZZ_RAW=1 in the environment, an input that starts with the HDF5 signature is
+//    written as it is (raw file fuzzing: corpus fuzz/corpus/case_raw, libFuzzer mutates the bytes).
+//    This mostly tests libhdf5's own parser, which is not robust against damaged files (findings
+//    in docs/robustness.md), so it is not part of the CI run;
 //  - any other input is a list of edits applied, with the HDF5 C API, to a copy of a small valid
 //    case file made at start-up (structured fuzzing: every edit changes a value, the length or the
 //    type of a dataset or an attribute, so most inputs reach read_case's validation rather than
@@ -16,6 +18,7 @@
 #include <cstddef>
 #include <cstdint>
 #include <cstdio>
+#include <cstdlib>
 #include <cstring>
 #include <filesystem>
 #include <limits>
@@ -219,6 +222,10 @@ extern "C" int LLVMFuzzerInitialize(int*, char***) {
   g_dir = (std::filesystem::temp_directory_path() / ("archdem_fuzz_" + std::to_string(getpid()))).string();
   std::filesystem::create_directories(g_dir);
   g_good = g_dir + "/good.h5";
+  std::atexit([] {
+    std::error_code ec;
+    std::filesystem::remove_all(g_dir, ec);
+  });
   write_case(seed_case(), g_good);
   return 0;
 }
@@ -226,7 +233,11 @@ extern "C" int LLVMFuzzerInitialize(int*, char***) {
 extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size) {
   static const std::uint8_t kSignature[8] = {0x89, 'H', 'D', 'F', '\r', '\n', 0x1a, '\n'};
   const std::string path = g_dir + "/input.h5";
-  if (size >= 8 && std::memcmp(data, kSignature, 8) == 0) {
+  static const bool raw_mode = [] {
+    const char* e = std::getenv("ARCHDEM_FUZZ_RAW");
+    return e && std::strcmp(e, "1") == 0;
+  }();
+  if (raw_mode && size >= 8 && std::memcmp(data, kSignature, 8) == 0) {
     std::FILE* f = std::fopen(path.c_str(), "wb");
     if (!f) return 0;
     std::fwrite(data, 1, size, f);

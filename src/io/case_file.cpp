@@ -319,9 +319,30 @@ class Reader {
     const bool want_float = std::is_floating_point_v<T>;
     if ((want_float && cls != H5T_FLOAT) || (!want_float && cls != H5T_INTEGER))
       fail(name, std::string("wrong type: expected ") + (want_float ? "floating point" : "integer"));
+    check_size(ds, ftype, name, dims[0] * cols);
     std::vector<T> v(dims[0] * cols);
     if (!v.empty() && H5Dread(ds, h5type<T>(), H5S_ALL, H5S_ALL, H5P_DEFAULT, v.data()) < 0) fail(name, "cannot read");
     return v;
+  }
+
+  // A damaged or hostile file can declare any extent: refuse sizes the data cannot back before
+  // allocating (found by fuzz_case_file: an extent of 2^57 made the reader ask for 2^59 bytes).
+  // Indices are int32, so no dataset of a case has more than 2^31 - 1 entries; a contiguous or
+  // compact dataset must have storage for every entry; a chunked one (possibly compressed) may not
+  // claim more than 1000 times the file's size (deflate does not reach that on real data).
+  void check_size(hid_t ds, hid_t ftype, const std::string& name, hsize_t n) const {
+    if (n > 2147483647ull) fail(name, "wrong shape: " + std::to_string(n) + " entries is more than a case can have");
+    const hsize_t bytes = n * H5Tget_size(ftype);
+    H5Id dcpl(H5Dget_create_plist(ds), H5Pclose);
+    const H5D_layout_t layout = H5Pget_layout(dcpl);
+    hsize_t file_size = 0;
+    H5Fget_filesize(file_, &file_size);
+    if (layout == H5D_CHUNKED) {
+      if (bytes / 1000 > file_size) fail(name, "declares " + std::to_string(n) + " entries, far more than the file holds");
+    } else if (H5Dget_storage_size(ds) < bytes) {
+      fail(name, "declares " + std::to_string(n) + " entries but stores only " + std::to_string(H5Dget_storage_size(ds)) +
+                     " bytes (truncated or damaged file)");
+    }
   }
 
   bool has_attr(hid_t obj, const std::string& name) const { return H5Aexists(obj, name.c_str()) > 0; }
@@ -346,6 +367,7 @@ class Reader {
     if (H5Tget_class(t) != H5T_STRING || H5Tis_variable_str(t) > 0)
       fail(where + "@" + name, "wrong type: expected a fixed-length string");
     const std::size_t n = H5Tget_size(t);
+    if (n == 0 || n > (1u << 20)) fail(where + "@" + name, "string of invalid length " + std::to_string(n));
     std::string buf(n, '\0');
     if (H5Aread(a, t, buf.data()) < 0) fail(where + "@" + name, "cannot read");
     buf.resize(std::strlen(buf.c_str()));

@@ -428,3 +428,20 @@ TEST(CaseFile, OverlapTestSeparatesTouchingFromOverlappingSquares) {
     }
   }
 }
+
+TEST(CaseFile, RejectsExtentsTheFileCannotHold) {
+  // Found by fuzz_case_file: a damaged file declaring a huge extent made the reader allocate it.
+  // A ring list (any length is valid in itself) declaring 2^40 entries, or 5e6 with no data stored, is refused
+  // before any allocation.
+  auto declare = [](hsize_t n) {
+    return [n](hid_t f) {
+      H5Ldelete(f, "/blocks/ring_gp", H5P_DEFAULT);
+      hid_t s = H5Screate_simple(1, &n, nullptr);
+      hid_t d = H5Dcreate2(f, "/blocks/ring_gp", H5T_NATIVE_INT32, s, H5P_DEFAULT, H5P_DEFAULT, H5P_DEFAULT);
+      H5Dclose(d);
+      H5Sclose(s);
+    };
+  };
+  expect_rejected(corrupted("huge.h5", declare(hsize_t(1) << 40)), "/blocks/ring_gp", "more than a case can have");
+  expect_rejected(corrupted("unstored.h5", declare(5000000)), "/blocks/ring_gp", "stores only 0 bytes");
+}
