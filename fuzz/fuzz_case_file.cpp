@@ -227,6 +227,8 @@ extern "C" int LLVMFuzzerInitialize(int*, char***) {
     std::filesystem::remove_all(g_dir, ec);
   });
   write_case(seed_case(), g_good);
+  // ARCHDEM_FUZZ_WRITE_SEED=PATH: also write the seed case there (regenerates fuzz/corpus/case_raw).
+  if (const char* seed = std::getenv("ARCHDEM_FUZZ_WRITE_SEED")) write_case(seed_case(), seed);
   return 0;
 }
 

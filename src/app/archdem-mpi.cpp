@@ -300,6 +300,7 @@ int main(int argc, char** argv) {
     auto last = std::chrono::steady_clock::now();
     auto stage_t0 = last;
     std::int64_t stage_s0 = s.steps();
+    double stage_d0 = 0;  // platen displacement at the first progress call of the stage
     const StageSpec* stage_seen = nullptr;
     bool line_open = false;
     auto end_line = [&]() {
@@ -322,25 +323,27 @@ int main(int argc, char** argv) {
       }
       if (!root || quiet) return;
       const auto now = std::chrono::steady_clock::now();
+      const auto& h = sv.histories();
+      const double disp = h_disp >= 0 && !h[h_disp].values.empty() ? h[h_disp].values.back() : 0;
       if (stage_seen != &st) {
         stage_seen = &st;
         stage_t0 = now;
         stage_s0 = sv.steps();
+        stage_d0 = disp;
       }
       if (std::chrono::duration<double>(now - last).count() < (tty ? 0.5 : 10.0)) return;
       last = now;
       const double wall = std::chrono::duration<double>(now - stage_t0).count();
       const double rate = wall > 0 ? static_cast<double>(sv.steps() - stage_s0) / wall : 0;
-      const auto& h = sv.histories();
       const double load = h_load >= 0 && !h[h_load].values.empty() ? h[h_load].values.back() : 0;
-      const double disp = h_disp >= 0 && !h[h_disp].values.empty() ? h[h_disp].values.back() : 0;
       // ETA: a loading stage with a displacement limit from the platen's rate; otherwise the time to
       // the stage's step budget (an upper bound: equilibrium may come sooner).
       std::string eta = "?";
       const std::int64_t stage_step = sv.steps() - stage_s0;
-      if (st.kind == StageKind::Loading && st.max_displacement > 0 && h_disp >= 0 && wall > 1 && std::abs(disp) > 0) {
-        const double dstart = 0;  // displacements are reset at the start of a loading stage
-        const double speed = std::abs(disp - dstart) / wall;
+      if (st.kind == StageKind::Loading && st.max_displacement > 0 && h_disp >= 0 && wall > 1 && disp != stage_d0) {
+        // The stop is on the group's displacement (reset to 0 at the stage start unless the stage
+        // keeps displacements); its speed so far gives the time left.
+        const double speed = std::abs(disp - stage_d0) / wall;
         eta = format_duration((st.max_displacement - std::abs(disp)) / speed);
       } else if (rate > 0) {
         eta = "<" + format_duration(static_cast<double>(st.max_steps - stage_step) / rate);

@@ -66,7 +66,12 @@ template <> hid_t h5type<std::uint8_t>() { return H5T_NATIVE_UINT8; }
 class Writer {
  public:
   explicit Writer(const std::string& path) : path_(path) {
-    file_ = H5Id(H5Fcreate(path.c_str(), H5F_ACC_TRUNC, H5P_DEFAULT, H5P_DEFAULT), H5Fclose);
+    // Format 1.8 structures or later: superblock v2 and v2 object headers carry checksums, so a
+    // damaged case file is refused by HDF5's checksum test instead of being parsed (libhdf5 1.10
+    // can crash on damaged unchecksummed metadata: docs/robustness.md, fuzzing results).
+    H5Id fapl(H5Pcreate(H5P_FILE_ACCESS), H5Pclose);
+    H5Pset_libver_bounds(fapl, H5F_LIBVER_V18, H5F_LIBVER_LATEST);
+    file_ = H5Id(H5Fcreate(path.c_str(), H5F_ACC_TRUNC, H5P_DEFAULT, fapl), H5Fclose);
     if (file_ < 0) throw InputError(path + ": cannot create the case file");
   }
   hid_t file() const { return file_; }
