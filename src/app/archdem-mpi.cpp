@@ -268,6 +268,7 @@ int main(int argc, char** argv) {
           write_checkpoint(ck, checkpoint_path);
           std::printf("%scheckpoint at step %lld: %s\n", tty ? "\r\033[K" : "", static_cast<long long>(s.steps()),
                       checkpoint_path.c_str());
+          std::fflush(stdout);  // a supervisor (or the interruption test) may act on this line
         } catch (const std::exception& e) {
           err = e.what();
         }

@@ -89,8 +89,6 @@ disk_full)
   out=$work/out
   rm -rf "$out"
   run 1 "$mpi" "$case_file" -o "$out" --max-steps 100 > /dev/null || fail "first run"
-  before=$(snapshot "$out")
-  ln -s /dev/full "$out/.results.h5.partial"
   for np in 1 2; do
     ln -sf /dev/full "$out/.results.h5.partial"
     before=$(cd "$out" && sha256sum results.h5 results.xdmf)
