@@ -13,7 +13,18 @@ set(CMAKE_EXPORT_COMPILE_COMMANDS ON)
 
 option(ARCHDEM_SANITIZE "Build with AddressSanitizer and UndefinedBehaviorSanitizer" OFF)
 if(ARCHDEM_SANITIZE)
-  add_compile_options(-fsanitize=address,undefined -fno-omit-frame-pointer)
+  # -fno-sanitize-recover: a UBSan finding fails the test instead of printing and going on.
+  add_compile_options(-fsanitize=address,undefined -fno-sanitize-recover=all -fno-omit-frame-pointer)
+  add_link_options(-fsanitize=address,undefined -fno-sanitize-recover=all)
+endif()
+# libFuzzer targets (fuzz/*.cpp), clang only (docs/robustness.md). Every object gets the fuzzer's
+# coverage instrumentation and ASan+UBSan; only the fuzz executables link libFuzzer's main.
+option(ARCHDEM_FUZZ "Build the libFuzzer targets in fuzz/ (needs clang)" OFF)
+if(ARCHDEM_FUZZ)
+  if(NOT CMAKE_CXX_COMPILER_ID STREQUAL "Clang")
+    message(FATAL_ERROR "ARCHDEM_FUZZ needs clang: cmake -DCMAKE_C_COMPILER=clang -DCMAKE_CXX_COMPILER=clang++ ...")
+  endif()
+  add_compile_options(-fsanitize=fuzzer-no-link,address,undefined -fno-sanitize-recover=all -fno-omit-frame-pointer)
   add_link_options(-fsanitize=address,undefined)
 endif()
 
@@ -40,6 +51,13 @@ target_include_directories(archdem PUBLIC ${PROJECT_SOURCE_DIR}/include PRIVATE 
 target_compile_options(archdem PRIVATE -Wall -Wextra)
 target_include_directories(archdem SYSTEM PRIVATE ${HDF5_INCLUDE_DIRS} ${METIS_INCLUDE_DIR})
 target_compile_definitions(archdem PRIVATE ${HDF5_DEFINITIONS} ARCHDEM_VERSION="${PROJECT_VERSION}")
+if(ARCHDEM_SANITIZE OR ARCHDEM_FUZZ)
+  # CGAL's arrangement iterators cast list nodes to the derived face type before it is fully that
+  # type (CGAL/Arrangement_2/Arrangement_2_iterators.h:458), which UBSan's vptr check reports. Not
+  # our code and harmless in practice: vptr off for the three files that use CGAL, on elsewhere.
+  file(GLOB ARCHDEM_CGAL_USERS ${PROJECT_SOURCE_DIR}/src/geometry/*.cpp)
+  set_source_files_properties(${ARCHDEM_CGAL_USERS} PROPERTIES COMPILE_OPTIONS -fno-sanitize=vptr)
+endif()
 target_link_libraries(archdem PUBLIC MPI::MPI_C ${HDF5_C_LIBRARIES} ${METIS_LIBRARY}
                       PRIVATE Eigen3::Eigen CGAL::CGAL PkgConfig::TOMLPP)
 
@@ -55,5 +73,8 @@ endforeach()
 
 # --- tests ---
 enable_testing()
+if(ARCHDEM_FUZZ AND EXISTS ${PROJECT_SOURCE_DIR}/fuzz/CMakeLists.txt)
+  add_subdirectory(fuzz)
+endif()
 include(GoogleTest)
 add_subdirectory(tests)

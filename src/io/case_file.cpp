@@ -5,6 +5,8 @@
 #include <hdf5.h>
 #include <unistd.h>
 
+#include <algorithm>
+#include <array>
 #include <cmath>
 #include <cstdio>
 #include <cstring>
@@ -64,7 +66,12 @@ template <> hid_t h5type<std::uint8_t>() { return H5T_NATIVE_UINT8; }
 class Writer {
  public:
   explicit Writer(const std::string& path) : path_(path) {
-    file_ = H5Id(H5Fcreate(path.c_str(), H5F_ACC_TRUNC, H5P_DEFAULT, H5P_DEFAULT), H5Fclose);
+    // Format 1.8 structures or later: superblock v2 and v2 object headers carry checksums, so a
+    // damaged case file is refused by HDF5's checksum test instead of being parsed (libhdf5 1.10
+    // can crash on damaged unchecksummed metadata: docs/robustness.md, fuzzing results).
+    H5Id fapl(H5Pcreate(H5P_FILE_ACCESS), H5Pclose);
+    H5Pset_libver_bounds(fapl, H5F_LIBVER_V18, H5F_LIBVER_LATEST);
+    file_ = H5Id(H5Fcreate(path.c_str(), H5F_ACC_TRUNC, H5P_DEFAULT, fapl), H5Fclose);
     if (file_ < 0) throw InputError(path + ": cannot create the case file");
   }
   hid_t file() const { return file_; }
@@ -317,9 +324,30 @@ class Reader {
     const bool want_float = std::is_floating_point_v<T>;
     if ((want_float && cls != H5T_FLOAT) || (!want_float && cls != H5T_INTEGER))
       fail(name, std::string("wrong type: expected ") + (want_float ? "floating point" : "integer"));
+    check_size(ds, ftype, name, dims[0] * cols);
     std::vector<T> v(dims[0] * cols);
     if (!v.empty() && H5Dread(ds, h5type<T>(), H5S_ALL, H5S_ALL, H5P_DEFAULT, v.data()) < 0) fail(name, "cannot read");
     return v;
+  }
+
+  // A damaged or hostile file can declare any extent: refuse sizes the data cannot back before
+  // allocating (found by fuzz_case_file: an extent of 2^57 made the reader ask for 2^59 bytes).
+  // Indices are int32, so no dataset of a case has more than 2^31 - 1 entries; a contiguous or
+  // compact dataset must have storage for every entry; a chunked one (possibly compressed) may not
+  // claim more than 1000 times the file's size (deflate does not reach that on real data).
+  void check_size(hid_t ds, hid_t ftype, const std::string& name, hsize_t n) const {
+    if (n > 2147483647ull) fail(name, "wrong shape: " + std::to_string(n) + " entries is more than a case can have");
+    const hsize_t bytes = n * H5Tget_size(ftype);
+    H5Id dcpl(H5Dget_create_plist(ds), H5Pclose);
+    const H5D_layout_t layout = H5Pget_layout(dcpl);
+    hsize_t file_size = 0;
+    H5Fget_filesize(file_, &file_size);
+    if (layout == H5D_CHUNKED) {
+      if (bytes / 1000 > file_size) fail(name, "declares " + std::to_string(n) + " entries, far more than the file holds");
+    } else if (H5Dget_storage_size(ds) < bytes) {
+      fail(name, "declares " + std::to_string(n) + " entries but stores only " + std::to_string(H5Dget_storage_size(ds)) +
+                     " bytes (truncated or damaged file)");
+    }
   }
 
   bool has_attr(hid_t obj, const std::string& name) const { return H5Aexists(obj, name.c_str()) > 0; }
@@ -344,6 +372,7 @@ class Reader {
     if (H5Tget_class(t) != H5T_STRING || H5Tis_variable_str(t) > 0)
       fail(where + "@" + name, "wrong type: expected a fixed-length string");
     const std::size_t n = H5Tget_size(t);
+    if (n == 0 || n > (1u << 20)) fail(where + "@" + name, "string of invalid length " + std::to_string(n));
     std::string buf(n, '\0');
     if (H5Aread(a, t, buf.data()) < 0) fail(where + "@" + name, "cannot read");
     buf.resize(std::strlen(buf.c_str()));
@@ -562,6 +591,81 @@ void csr(const std::string& name, const std::vector<Index>& off, std::size_t row
     bad(name, "last entry " + std::to_string(off.back()) + " differs from the list size " + std::to_string(list_size));
 }
 
+
+// Positive-area overlap of two counter-clockwise triangles by the separating axis theorem: convex
+// polygons overlap unless the projections onto some edge normal are separated. Projection intervals
+// that overlap by at most `tol` (touching, or round-off of coordinates that were meant to coincide)
+// count as separated, so blocks that share an edge or a corner are not an overlap.
+bool triangles_overlap(const std::array<double, 6>& a, const std::array<double, 6>& b, double tol) {
+  for (const auto* t : {&a, &b})
+    for (int k = 0; k < 3; ++k) {
+      const int n = (k + 1) % 3;
+      double nx = (*t)[2 * n + 1] - (*t)[2 * k + 1], ny = -((*t)[2 * n] - (*t)[2 * k]);
+      const double len = std::hypot(nx, ny);
+      if (!(len > 0)) return false;
+      nx /= len;
+      ny /= len;
+      double amin = 1e300, amax = -1e300, bmin = 1e300, bmax = -1e300;
+      for (int i = 0; i < 3; ++i) {
+        const double pa = a[2 * i] * nx + a[2 * i + 1] * ny, pb = b[2 * i] * nx + b[2 * i + 1] * ny;
+        amin = std::min(amin, pa);
+        amax = std::max(amax, pa);
+        bmin = std::min(bmin, pb);
+        bmax = std::max(bmax, pb);
+      }
+      if (std::min(amax, bmax) - std::max(amin, bmin) <= tol) return false;
+    }
+  return true;
+}
+
+// Blocks are the union of their zones (checked: every zone lies in its block and the zones fill the
+// ring's area), so two blocks overlap exactly when a zone of one overlaps a zone of the other.
+// Sweep over zones sorted by their leftmost x: pairs of zones whose bounding boxes overlap by more
+// than `tol` are tested with triangles_overlap. O(n log n + candidate pairs).
+void no_overlapping_blocks(const Model& m) {
+  const auto& g = m.gp;
+  const auto& z = m.zones;
+  const std::size_t nz = z.size();
+  double xlo = 1e300, xhi = -1e300, ylo = 1e300, yhi = -1e300;
+  for (std::size_t i = 0; i < g.size(); ++i) {
+    xlo = std::min(xlo, g.x0[i]);
+    xhi = std::max(xhi, g.x0[i]);
+    ylo = std::min(ylo, g.y0[i]);
+    yhi = std::max(yhi, g.y0[i]);
+  }
+  // 1e-9 of the model size: far above the round-off of coordinates (1e-16 relative) that the builder
+  // meant to coincide, far below any physical overlap (the rounding length is ~1e-2 of a block).
+  const double tol = 1e-9 * std::hypot(xhi - xlo, yhi - ylo);
+  std::vector<std::array<double, 6>> tri(nz);
+  std::vector<std::array<double, 4>> box(nz);  // xmin, xmax, ymin, ymax
+  for (std::size_t e = 0; e < nz; ++e) {
+    auto& b = box[e];
+    b = {1e300, -1e300, 1e300, -1e300};
+    for (int k = 0; k < 3; ++k) {
+      const Index p = z.gp[e][k];
+      tri[e][2 * k] = g.x0[p];
+      tri[e][2 * k + 1] = g.y0[p];
+      b = {std::min(b[0], g.x0[p]), std::max(b[1], g.x0[p]), std::min(b[2], g.y0[p]), std::max(b[3], g.y0[p])};
+    }
+  }
+  std::vector<Index> order(nz);
+  for (std::size_t e = 0; e < nz; ++e) order[e] = static_cast<Index>(e);
+  std::sort(order.begin(), order.end(), [&](Index a, Index b) { return box[a][0] < box[b][0] || (box[a][0] == box[b][0] && a < b); });
+  for (std::size_t i = 0; i < nz; ++i) {
+    const Index a = order[i];
+    for (std::size_t j = i + 1; j < nz; ++j) {
+      const Index b = order[j];
+      if (box[b][0] >= box[a][1] - tol) break;
+      if (z.block[a] == z.block[b]) continue;
+      if (std::min(box[a][3], box[b][3]) - std::max(box[a][2], box[b][2]) <= tol) continue;
+      if (triangles_overlap(tri[a], tri[b], tol)) {
+        const Index ba = std::min(z.block[a], z.block[b]), bb = std::max(z.block[a], z.block[b]);
+        bad("/blocks", "blocks " + std::to_string(ba) + " and " + std::to_string(bb) + " overlap (zones " +
+                           std::to_string(a) + " and " + std::to_string(b) + "); blocks may touch but not overlap");
+      }
+    }
+  }
+}
 }  // namespace
 
 void validate_case(const CaseSpec& c) {
@@ -583,6 +687,8 @@ void validate_case(const CaseSpec& c) {
   const auto& g = m.gp;
   for (auto* v : {&g.x0, &g.y0, &g.vx_fix, &g.vy_fix, &g.fx_load, &g.fy_load, &g.x, &g.y})
     if (v->size() != ngp) bad("/gridpoints", "arrays of different lengths");
+  if (g.fix.size() != ngp || g.block.size() != ngp || g.gid.size() != ngp)
+    bad("/gridpoints", "arrays of different lengths");
   ids_are_indices("/gridpoints/gid", g.gid);
   finite_all("/gridpoints/x0", g.x0);
   finite_all("/gridpoints/y0", g.y0);
@@ -596,6 +702,7 @@ void validate_case(const CaseSpec& c) {
 
   // Zones.
   const auto& z = m.zones;
+  if (z.gid.size() != nz || z.material.size() != nz || z.block.size() != nz) bad("/zones", "arrays of different lengths");
   ids_are_indices("/zones/gid", z.gid);
   for (std::size_t i = 0; i < nz; ++i)
     for (int k = 0; k < 3; ++k)
@@ -626,6 +733,7 @@ void validate_case(const CaseSpec& c) {
   const auto& b = m.blocks;
   ids_are_indices("/blocks/gid", b.gid);
   if (b.material.size() != nb) bad("/blocks/material", "wrong shape");
+  if (b.kind.size() != nb) bad("/blocks/kind", "wrong shape");
   in_range("/blocks/material", b.material, m.zone_materials.size(), "zone materials");
   csr("/blocks/ring_offset", b.ring_offset, nb, b.ring_gp.size());
   csr("/blocks/zone_offset", b.zone_offset, nb, b.zone_list.size());
@@ -642,10 +750,28 @@ void validate_case(const CaseSpec& c) {
       area2 += g.x0[p] * g.y0[q] - g.x0[q] * g.y0[p];
     }
     if (!(area2 > 0)) bad("/blocks/ring_gp", "block " + std::to_string(k) + " boundary ring is not counter-clockwise");
-    for (Index r = b.zone_offset[k]; r < b.zone_offset[k + 1]; ++r)
+    double zone_area = 0;
+    for (Index r = b.zone_offset[k]; r < b.zone_offset[k + 1]; ++r) {
       if (z.block[b.zone_list[r]] != static_cast<Index>(k))
         bad("/blocks/zone_list", "block " + std::to_string(k) + " lists zone " + std::to_string(b.zone_list[r]) + " of another block");
+      const auto& t = z.gp[b.zone_list[r]];
+      zone_area += 0.5 * ((g.x0[t[1]] - g.x0[t[0]]) * (g.y0[t[2]] - g.y0[t[0]]) -
+                          (g.x0[t[2]] - g.x0[t[0]]) * (g.y0[t[1]] - g.y0[t[0]]));
+    }
+    // The zones must fill the ring: the overlap test below works on zones, contacts on rings.
+    // 1e-9 relative: round-off of a sum of many small areas, not a missing zone.
+    if (std::abs(zone_area - 0.5 * area2) > 1e-9 * 0.5 * area2)
+      bad("/blocks/zone_list", "block " + std::to_string(k) + ": its zones cover " + std::to_string(zone_area) +
+                                   " m^2 but its ring encloses " + std::to_string(0.5 * area2) + " m^2");
   }
+  // Zones listed by no block or by two blocks would be missed or doubled.
+  if (b.zone_list.size() != nz) bad("/blocks/zone_list", std::to_string(b.zone_list.size()) + " entries for " + std::to_string(nz) + " zones");
+  {
+    std::vector<char> listed(nz, 0);
+    for (Index e : b.zone_list)
+      if (listed[e]++) bad("/blocks/zone_list", "zone " + std::to_string(e) + " is listed twice");
+  }
+  no_overlapping_blocks(m);
 
   // Materials.
   if (m.zone_materials.empty()) bad("/materials/zone", "no zone materials");

@@ -4,6 +4,9 @@
 #include <cmath>
 #include <tuple>
 
+#define OMPI_SKIP_MPICXX 1
+#include <mpi.h>
+
 #include "archdem/solver.hpp"
 #include "io/results_writer.hpp"
 #include "parallel/loading_monitor.hpp"
@@ -12,18 +15,32 @@
 
 namespace archdem {
 
+namespace {
+bool comm_rank_is_zero() {
+  int r = 0;
+  MPI_Comm_rank(MPI_COMM_WORLD, &r);
+  return r == 0;
+}
+}  // namespace
+
 RunCounts count_run(const Decomposition& d, MpiCommunicator& comm) {
   Decomposition& dd = const_cast<Decomposition&>(d);
   const Model& m = dd.local().model;
-  // n[0..2]: all contacts, cracked, slipped; then the same for each region.
-  std::int64_t n[12] = {};
+  // n[0..2]: all contacts, cracked, slipped; n[3..11] the same for each region; then cracked and
+  // slipped per interface kind.
+  constexpr int kByKind = 12;
+  std::int64_t n[kByKind + 2 * kInterfaceKinds] = {};
   for (Index i : d.reported_contacts()) {
-    const int r = 3 + 3 * static_cast<int>(contact_region(m.blocks.kind[m.contacts.block_a[i]], m.blocks.kind[m.contacts.block_b[i]]));
+    const BlockKind ka = m.blocks.kind[m.contacts.block_a[i]], kb = m.blocks.kind[m.contacts.block_b[i]];
+    const int r = 3 + 3 * static_cast<int>(contact_region(ka, kb));
+    const int k = static_cast<int>(interface_kind(ka, kb));
     for (int o : {0, r}) {
       ++n[o];
       if (m.contacts.state[i] & kContactTension) ++n[o + 1];
       if (m.contacts.state[i] & kContactSlipPast) ++n[o + 2];
     }
+    if (m.contacts.state[i] & kContactTension) ++n[kByKind + k];
+    if (m.contacts.state[i] & kContactSlipPast) ++n[kByKind + kInterfaceKinds + k];
   }
   comm.sum(n);
   double umax = 0;
@@ -32,6 +49,10 @@ RunCounts count_run(const Decomposition& d, MpiCommunicator& comm) {
   RunCounts out{n[0], n[1], n[2], umax};
   for (int r = 0; r < 3; ++r)
     for (int k = 0; k < 3; ++k) out.region[r][k] = n[3 + 3 * r + k];
+  for (int k = 0; k < kInterfaceKinds; ++k) {
+    out.cracked_by_interface[k] = n[kByKind + k];
+    out.slipped_by_interface[k] = n[kByKind + kInterfaceKinds + k];
+  }
   return out;
 }
 
@@ -53,6 +74,26 @@ void write_mesh(ResultsWriter& w, Decomposition& d) {
   }
   w.write_field("/mesh/x0", d.global_gridpoints(), gid, x0);
   w.write_field("/mesh/y0", d.global_gridpoints(), gid, y0);
+  // Static topology for post-processing (archdem-report draws blocks and classifies contacts):
+  // the block of every gridpoint and zone, and the kind of every block. Rank 0 holds the global
+  // topology and writes all of it; the other ranks take part in the collective writes with nothing.
+  const Model& gm = d.global().model;
+  const bool root = comm_rank_is_zero();
+  auto all_ids = [&](std::size_t n) {
+    std::vector<GlobalId> ids;
+    if (root)
+      for (std::size_t i = 0; i < n; ++i) ids.push_back(static_cast<GlobalId>(i));
+    return ids;
+  };
+  auto as_int64 = [&](const auto& src) {
+    std::vector<std::int64_t> v;
+    if (root)
+      for (const auto& x : src) v.push_back(static_cast<std::int64_t>(x));
+    return v;
+  };
+  w.write_field("/mesh/gp_block", gm.gp.size(), all_ids(gm.gp.size()), as_int64(gm.gp.block));
+  w.write_field("/mesh/zone_block", gm.zones.size(), all_ids(gm.zones.size()), as_int64(gm.zones.block));
+  w.write_field("/mesh/block_kind", gm.blocks.size(), all_ids(gm.blocks.size()), as_int64(gm.blocks.kind));
 }
 
 void write_fields(ResultsWriter& w, Decomposition& d, MpiCommunicator& comm, const std::string& group,

@@ -1,5 +1,6 @@
 #pragma once
 // Field output and end-of-run counts of a decomposed run (collective).
+#include <array>
 #include <cstdint>
 #include <string>
 
@@ -18,7 +19,11 @@ struct RunCounts {
   // By region (ContactRegion of src/parallel/loading_monitor.hpp: ring, fill, interface):
   // contacts, cracked, slipped.
   std::int64_t region[3][3] = {};
+  // Cracked and slipped counts by InterfaceKind (0 mortar = ring joints, 1 ring-backfill,
+  // 2 backfill-backfill, 3 platen-backfill, 4 generic).
+  std::array<std::int64_t, 5> cracked_by_interface{}, slipped_by_interface{};
 };
+constexpr int kInterfaceKinds = 5;
 
 RunCounts count_run(const Decomposition& d, MpiCommunicator& comm);
 

@@ -181,15 +181,23 @@ void Solver::update_timestep() {
 void Solver::check_motion(double max_move, Index gp) {
   const bool bad = gp >= 0 && !(max_move <= unstable_move_[gp]);
   if (!comm_.any(bad)) return;
+  // Every rank reports the same gridpoint: the worst offender (largest move over its limit, then the
+  // highest rank), its details passed by max-reductions (-inf elsewhere).
+  const double inf = std::numeric_limits<double>::infinity();
+  double worst = bad ? (std::isfinite(max_move) ? max_move / unstable_move_[gp] : inf) : -inf;
+  comm_.max(std::span<double>(&worst, 1));
+  double who = (bad && (std::isfinite(max_move) ? max_move / unstable_move_[gp] : inf) == worst) ? comm_.rank() : -1;
+  comm_.max(std::span<double>(&who, 1));
+  const bool mine = bad && who == comm_.rank();
+  double info[4] = {mine ? static_cast<double>(m_.gp.gid[gp]) : -inf,
+                    mine ? static_cast<double>(m_.blocks.gid[m_.gp.block[gp]]) : -inf,
+                    mine ? max_move : -inf, mine ? unstable_move_[gp] : -inf};
+  comm_.max(std::span<double>(info, 4));
   std::ostringstream os;
-  if (bad) {
-    os << "numerical instability at step " << step_ << ": gridpoint " << m_.gp.gid[gp] << " of block "
-       << m_.blocks.gid[m_.gp.block[gp]] << " moved " << max_move
-       << " m in one step (limit " << unstable_move_[gp] << " m, 10% of its shortest zone edge); "
-       << "time step " << dt_ << " s too large or the model is diverging";
-  } else {
-    os << "numerical instability at step " << step_ << " on another rank";
-  }
+  os << "numerical instability at step " << step_ << ": gridpoint " << static_cast<long long>(info[0])
+     << " of block " << static_cast<long long>(info[1]) << " moved " << info[2] << " m in one step (limit "
+     << info[3] << " m, 10% of its shortest zone edge); time step " << dt_
+     << " s too large or the model is diverging";
   throw RunError(os.str());
 }
 
