@@ -207,6 +207,7 @@ int main(int argc, char** argv) {
   RunSummary sum;
   RunCounts by_interface;
   bool have_counts = false;
+  std::string run_failure;  // a RunError met by every rank at once (instability, NaN)
   sum.case_name = global.model.name.empty() ? case_path : global.model.name;
   sum.ranks = comm.size();
   sum.gridpoints = static_cast<std::int64_t>(global.model.gp.size());
@@ -372,7 +373,6 @@ int main(int argc, char** argv) {
     const std::size_t first_stage = restarting ? static_cast<std::size_t>(restart_from.stage_index) : 0;
     for (std::size_t k = 0; k < first_stage; ++k)
       has_loading = has_loading || global.stages[k].kind == StageKind::Loading;
-    std::string run_failure;  // a RunError met by every rank at once (instability, NaN)
     for (std::size_t k = first_stage; k < global.stages.size(); ++k) {
       const StageSpec& st = global.stages[k];
       stage_now = k;
@@ -460,6 +460,7 @@ int main(int argc, char** argv) {
     if (results_io_failed())
       error = "writing " + outdir + "/.results.h5.partial failed (disk full or I/O error?): " + error +
               "; results of an earlier run in " + outdir + " are untouched";
+    if (!run_failure.empty()) error = run_failure + "; then: " + error;
     code = 4;
   }
   if (root) {

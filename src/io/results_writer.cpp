@@ -87,6 +87,9 @@ template <class T>
 void write_by_id(hid_t file, const std::string& path, hid_t type, std::size_t n, const std::vector<GlobalId>& gid,
                  const T* values) {
   H5 dset{open_or_create(file, path, type, n), H5Dclose};
+  // An empty dataset (e.g. the histories of a run that failed before its first record) has nothing
+  // to write; n is the same on every rank, so all of them skip the collective write together.
+  if (n == 0) return;
   H5 fspace{H5Dget_space(dset.id), H5Sclose};
   select_ids(fspace.id, gid);
   H5 mspace{memory_space(gid.size()), H5Sclose};

@@ -140,7 +140,21 @@ h = h5py.File('$work/out/results.h5', 'r')
 assert h['/histories/step'][-1] == 300, h['/histories/step'][...]
 c = h5py.File('$work/out/checkpoint.h5', 'r')
 " || fail "histories or checkpoint missing"
-  echo "NaN stopped at the next step with step, gridpoint and block named; checkpoint of step 200 kept"
+  # A failure before the first history record (step 100): the (empty) histories are still written
+  # and the message is the instability's, not a write error.
+  rm -rf "$work/early"
+  run 2 "$mpi" "$case_file" -o "$work/early" --max-steps 600 --test-inject-nan 0 > /dev/null 2> "$work/err"
+  rc=$?
+  [[ $rc == 4 ]] || { cat "$work/err"; fail "early failure: exit code $rc, expected 4"; }
+  grep -q "numerical instability at step 1[0-9]:" "$work/err" || { cat "$work/err"; fail "early failure: message"; }
+  grep -q "cannot write" "$work/err" && { cat "$work/err"; fail "early failure: empty histories not written"; }
+  "$py" -c "
+import h5py
+h = h5py.File('$work/early/results.h5', 'r')
+assert h['/histories/step'].shape == (0,), h['/histories/step'].shape
+" || fail "early failure: histories"
+  echo "NaN stopped at the next step with step, gridpoint and block named; checkpoint of step 200 kept;"
+  echo "a failure before the first history record still writes the (empty) histories"
   ;;
 interrupt)
   # The reference: 1200 uninterrupted steps on one rank.
