@@ -48,7 +48,7 @@ struct SolverHooks {
 struct SolverState {
   std::int64_t step = 0, remaps = 0;
   double time = 0, dt = 0, alpha = 0, ratio = 1, ke = 0, peak_load = 0, disp_at_peak = 0;
-  std::vector<double> gravity_mass, inertial_mass, fx_prev, fy_prev;  // per gridpoint
+  std::vector<double> gravity_mass, inertial_mass;  // per gridpoint
   std::vector<double> uacc;                                            // per block
   std::vector<History> histories;
 };
@@ -105,7 +105,7 @@ class Solver {
   Model& m_;
   Communicator& comm_;
   SolverHooks hooks_;
-  std::vector<double> gravity_mass_, inertial_mass_, stiffness_, fmag_, fx_prev_, fy_prev_, uacc_;
+  std::vector<double> gravity_mass_, inertial_mass_, stiffness_, fmag_, uacc_;
   std::vector<std::uint8_t> owned_mask_;  // empty: every gridpoint is owned (serial)
   std::vector<double> term_a_, term_b_;    // per-gridpoint terms of the damping sums (one evaluation)
   std::vector<double> unstable_move_;  // per gridpoint: a move per step beyond this is an instability

@@ -223,8 +223,6 @@ int main(int argc, char** argv) {
       SolverState ls = restart_from.solver;
       ls.gravity_mass = d.gridpoint_array_to_local(restart_from.solver.gravity_mass);
       ls.inertial_mass = d.gridpoint_array_to_local(restart_from.solver.inertial_mass);
-      ls.fx_prev = d.gridpoint_array_to_local(restart_from.solver.fx_prev);
-      ls.fy_prev = d.gridpoint_array_to_local(restart_from.solver.fy_prev);
       ls.uacc = d.block_array_to_local(restart_from.solver.uacc);
       return Solver(d.local(), comm, d.hooks(), ls);
     };
@@ -252,7 +250,7 @@ int main(int argc, char** argv) {
     // Collective: the whole state by gid, written by rank 0, atomically.
     auto checkpoint = [&](std::int64_t stage_step) {
       SolverState st = s.state();
-      const std::vector<double>* gp_arrays[] = {&st.gravity_mass, &st.inertial_mass, &st.fx_prev, &st.fy_prev};
+      const std::vector<double>* gp_arrays[] = {&st.gravity_mass, &st.inertial_mass};
       const std::vector<double>* block_arrays[] = {&st.uacc};
       auto g = d.gather(d.local().model, gp_arrays, block_arrays);
       std::vector<double> monitor_state = monitor.save();
@@ -265,8 +263,6 @@ int main(int argc, char** argv) {
           ck.solver = std::move(st);
           ck.solver.gravity_mass = std::move(g.gp_arrays[0]);
           ck.solver.inertial_mass = std::move(g.gp_arrays[1]);
-          ck.solver.fx_prev = std::move(g.gp_arrays[2]);
-          ck.solver.fy_prev = std::move(g.gp_arrays[3]);
           ck.solver.uacc = std::move(g.block_arrays[0]);
           ck.stage_index = static_cast<std::int64_t>(stage_now);
           ck.stage_step = stage_step;

@@ -115,8 +115,6 @@ void write_checkpoint(const Checkpoint& ck, const std::string& path) {
         std::vector<double>{s.time, s.dt, s.alpha, s.ratio, s.ke, s.peak_load, s.disp_at_peak});
     put(h, "/solver/gravity_mass", s.gravity_mass);
     put(h, "/solver/inertial_mass", s.inertial_mass);
-    put(h, "/solver/fx_prev", s.fx_prev);
-    put(h, "/solver/fy_prev", s.fy_prev);
     put(h, "/solver/uacc", s.uacc);
     std::vector<std::string> names;
     for (std::size_t k = 0; k < s.histories.size(); ++k) {
@@ -194,8 +192,6 @@ Checkpoint read_checkpoint(const std::string& path) {
   const std::size_t ngp = ck.gridpoints, nz = ck.zones;
   s.gravity_mass = get<double>(h, "/solver/gravity_mass", ngp, path);
   s.inertial_mass = get<double>(h, "/solver/inertial_mass", ngp, path);
-  s.fx_prev = get<double>(h, "/solver/fx_prev", ngp, path);
-  s.fy_prev = get<double>(h, "/solver/fy_prev", ngp, path);
   s.uacc = get<double>(h, "/solver/uacc", ck.blocks, path);
   const auto hn = get<std::uint8_t>(h, "/histories/names", length(h, "/histories/names", path), path);
   const auto names = split(std::string(hn.begin(), hn.end()));

@@ -11,7 +11,7 @@
 
 namespace archdem {
 
-constexpr int kCheckpointFormatVersion = 1;
+constexpr int kCheckpointFormatVersion = 2;  // 2: no previous-force arrays (servo damping)
 
 struct Checkpoint {
   std::size_t gridpoints = 0, zones = 0, blocks = 0;  // size of the case it belongs to

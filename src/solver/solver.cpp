@@ -53,14 +53,12 @@ void Solver::check_materials() const {
 Solver::Solver(CaseSpec& c, Communicator& comm, SolverHooks hooks, const SolverState& st)
     : c_(c), m_(c.model), comm_(comm), hooks_(std::move(hooks)) {
   const std::size_t n = m_.gp.size();
-  if (st.gravity_mass.size() != n || st.inertial_mass.size() != n || st.fx_prev.size() != n ||
-      st.fy_prev.size() != n || st.uacc.size() != m_.blocks.size())
+  if (st.gravity_mass.size() != n || st.inertial_mass.size() != n ||
+      st.uacc.size() != m_.blocks.size())
     throw InputError("restart state does not match the model (" + std::to_string(n) + " gridpoints, " +
                      std::to_string(m_.blocks.size()) + " blocks)");
   check_materials();
   gravity_mass_ = st.gravity_mass;
-  fx_prev_ = st.fx_prev;
-  fy_prev_ = st.fy_prev;
   size_gridpoint_arrays();
   inertial_mass_ = st.inertial_mass;
   uacc_ = st.uacc;
@@ -90,8 +88,6 @@ SolverState Solver::state() const {
   st.disp_at_peak = disp_at_peak_;
   st.gravity_mass = gravity_mass_;
   st.inertial_mass = inertial_mass_;
-  st.fx_prev = fx_prev_;
-  st.fy_prev = fy_prev_;
   st.uacc = uacc_;
   st.histories = histories_;
   return st;
@@ -102,8 +98,6 @@ void Solver::initialise() {
   gravity_mass_.assign(n, 0.0);
   lumped_masses(m_, gravity_mass_);
   m_.gp.mass = gravity_mass_;
-  fx_prev_.assign(n, 0.0);
-  fy_prev_.assign(n, 0.0);
   size_gridpoint_arrays();
   {
     PhaseTimer t{phase_s_[kPhaseDetect]};
@@ -121,8 +115,8 @@ void Solver::initialise() {
   for (const auto& h : c_.histories) histories_.push_back({h.name, {}});
 }
 
-// Work arrays that follow the gridpoints and blocks of the (local) model; gravity_mass_, fx_prev_ and
-// fy_prev_ are set by the caller.
+// Work arrays that follow the gridpoints and blocks of the (local) model; gravity_mass_ is set by the
+// caller.
 void Solver::size_gridpoint_arrays() {
   const std::size_t n = m_.gp.size();
   owned_mask_.clear();
@@ -284,7 +278,7 @@ void Solver::step(bool measure) {
   if (flag > 0) {
     PhaseTimer t{phase_s_[kPhaseDetect]};
     if (hooks_.before_detect) {
-      std::vector<double>* arrays[] = {&gravity_mass_, &fx_prev_, &fy_prev_};
+      std::vector<double>* arrays[] = {&gravity_mass_};
       if (hooks_.before_detect(m_, arrays)) size_gridpoint_arrays();
     }
     detect_contacts(m_, false);

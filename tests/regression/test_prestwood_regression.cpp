@@ -23,14 +23,16 @@
 
 namespace {
 
-// Reference: measured on feat/valid (the commit adding this test), serial, Release build, GCC 12.
-constexpr double kReferencePeakKN = 302.1;
-constexpr double kReferenceDispAtPeakMM = 13.6;
+// Reference: measured on main after the servo damping and the twin contacts (the commit that set these
+// values; docs/validation.md section 3), serial, Release build, GCC 12. First reference (Rayleigh-
+// quotient damping, two contacts per matched gridpoint pair): 302.1 kN at 13.6 mm, 1-mm mean 291.9 kN.
+constexpr double kReferencePeakKN = 290.0;
+constexpr double kReferenceDispAtPeakMM = 12.96;
 constexpr double kTravelMM = 25.0;  // max_displacement of the loading stage
 // The peak of the load averaged over 1 mm of platen travel (histories every 100 steps): the chatter
 // averages out, so this is the robust number; 3 % band (the spike-free top of the curve moves only
 // with the physics).
-constexpr double kReferenceSmoothedPeakKN = 291.9;
+constexpr double kReferenceSmoothedPeakKN = 282.7;
 constexpr double kSmoothedTolerance = 0.03;
 // Tolerance on the peak: 5 %. The run is deterministic (bitwise the same on one build for any rank
 // count), so the band only has to absorb round-off differences between compilers and flags, which
