@@ -48,6 +48,7 @@ struct SolverHooks {
 struct SolverState {
   std::int64_t step = 0, remaps = 0;
   double time = 0, dt = 0, alpha = 0, ratio = 1, ke = 0, peak_load = 0, disp_at_peak = 0;
+  double drop_since = -1;  // platen travel at which the load-drop condition began to hold (-1: not now)
   std::vector<double> gravity_mass, inertial_mass;  // per gridpoint
   std::vector<double> uacc;                                            // per block
   std::vector<History> histories;
@@ -111,7 +112,7 @@ class Solver {
   std::vector<double> unstable_move_;  // per gridpoint: a move per step beyond this is an instability
   double dt_ = 0, time_ = 0, alpha_ = 0, ratio_ = 1, ke_ = 0;
   std::int64_t step_ = 0, remaps_ = 0;
-  double peak_load_ = 0, disp_at_peak_ = 0;
+  double peak_load_ = 0, disp_at_peak_ = 0, drop_since_ = -1;
   std::vector<History> histories_;
   std::array<double, kPhaseCount> phase_s_{};
 };

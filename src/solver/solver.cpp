@@ -24,6 +24,9 @@ constexpr double kAutoDampingStart = 0.19;
 // displacement limit: the velocity jump at the start of loading gives a short load spike whose decay
 // is not a collapse.
 constexpr double kLoadDropMinTravel = 0.05;
+// ... and it fires only once the load has stayed below the threshold over this share of the limit
+// (0.8 mm of a 40 mm limit): single downward spikes of the contact chatter last far less.
+constexpr double kLoadDropPersistTravel = 0.02;
 using Clock = std::chrono::steady_clock;
 struct PhaseTimer {
   double& acc;
@@ -71,6 +74,7 @@ Solver::Solver(CaseSpec& c, Communicator& comm, SolverHooks hooks, const SolverS
   ke_ = st.ke;
   peak_load_ = st.peak_load;
   disp_at_peak_ = st.disp_at_peak;
+  drop_since_ = st.drop_since;
   histories_ = st.histories;
   if (hooks_.after_detect) hooks_.after_detect(m_);
 }
@@ -86,6 +90,7 @@ SolverState Solver::state() const {
   st.ke = ke_;
   st.peak_load = peak_load_;
   st.disp_at_peak = disp_at_peak_;
+  st.drop_since = drop_since_;
   st.gravity_mass = gravity_mass_;
   st.inertial_mass = inertial_mass_;
   st.uacc = uacc_;
@@ -444,6 +449,7 @@ StageResult Solver::run_stage(const StageSpec& s, std::int64_t budget, std::int6
     }
     peak_load_ = 0;
     disp_at_peak_ = 0;
+    drop_since_ = -1;
   }
   if (s.reset_displacements && !resume) {
     std::fill(p.ux.begin(), p.ux.end(), 0.0);
@@ -476,8 +482,14 @@ StageResult Solver::run_stage(const StageSpec& s, std::int64_t budget, std::int6
         r.stop_reason = "displacement limit";
       } else if (s.load_drop > 0 && peak_load_ > 0 && f < (1.0 - s.load_drop) * peak_load_ &&
                  d >= kLoadDropMinTravel * s.max_displacement) {
-        r.reached = true;
-        r.stop_reason = "load drop";
+        // The drop must hold over a stretch of travel: a contact-chatter spike is not a collapse.
+        if (drop_since_ < 0) drop_since_ = d;
+        if (d - drop_since_ >= kLoadDropPersistTravel * s.max_displacement) {
+          r.reached = true;
+          r.stop_reason = "load drop";
+        }
+      } else {
+        drop_since_ = -1;
       }
     }
     r.steps = k;

@@ -182,14 +182,17 @@ interrupt)
   wait "$launcher"
   rc=$?
   if [[ $rc == 0 ]] && ! grep -q "interrupted by signal" "$work/err"; then
-    echo "note: the run finished before the signal arrived; restart check below still applies"
+    # The run won the race against the signal: it is an uninterrupted run, so it must equal the
+    # reference as it is (a restart from its last checkpoint would rewrite results.h5 without the
+    # fields of stages finished before that checkpoint, docs/parallel.md).
+    echo "note: the run finished before the signal arrived; comparing it with the reference as it is"
   else
     [[ $rc == 5 ]] || { cat "$work/err"; fail "SIGTERM: exit $rc, expected 5"; }
     grep -q "interrupted by signal 15" "$work/err" || fail "SIGTERM not reported"
+    "$py" -c "import h5py; h5py.File('$work/sig/checkpoint.h5','r')" || fail "checkpoint after SIGTERM unreadable"
+    run 2 "$mpi" "$case_file" -o "$work/sig" --max-steps 1200 --restart "$work/sig/checkpoint.h5" > "$work/log" ||
+      fail "restart after SIGTERM"
   fi
-  "$py" -c "import h5py; h5py.File('$work/sig/checkpoint.h5','r')" || fail "checkpoint after SIGTERM unreadable"
-  run 2 "$mpi" "$case_file" -o "$work/sig" --max-steps 1200 --restart "$work/sig/checkpoint.h5" > "$work/log" ||
-    fail "restart after SIGTERM"
   h5diff "$work/ref/results.h5" "$work/sig/results.h5" /histories /histories || fail "(b) histories differ"
   h5diff "$work/ref/results.h5" "$work/sig/results.h5" /fields/0_gravity /fields/0_gravity || fail "(b) fields differ"
   echo "interrupted 2-rank runs (simulated and real SIGTERM) restart to the uninterrupted histories, bitwise"
