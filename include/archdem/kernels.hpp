@@ -14,7 +14,7 @@ namespace archdem {
 // Zone kinematics and stresses: strain increment and rotation from velocities (t - dt/2) on the current
 // geometry, Jaumann stress rotation, the zone law, and nodal forces -A sigma grad(N) added to gp.fx/fy.
 // When `fmag` is not empty, the magnitude of each force contribution is added to fmag[gp] (for the
-// unbalanced-force ratio). `zones` restricts the loop (all zones when empty).
+// unbalanced-force ratio).
 void zone_stress_and_forces(Model& m, double dt, std::span<double> fmag);
 
 // Contact forces: relative displacement increment at each contact from velocities, Coulomb-slip law,
