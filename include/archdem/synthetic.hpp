@@ -26,6 +26,12 @@ std::vector<Index> block_gridpoints(const Model& m, Index b, Pred pred) {
   return out;
 }
 
+// A semicircular arch: n straight-sided voussoirs between radii ri and re (each meshed 2 x 2 cells),
+// blocks 0..n-1 from angle 0 to pi, on two springing blocks 0.2 m wider than the ring on each side and
+// 0.4 m deep (block n under voussoir 0 at x > 0, block n + 1 under voussoir n - 1), fixed if asked.
+// Appends to m (call on an empty model for these block indices).
+void add_semicircular_arch(Model& m, double ri, double re, int n, Index material, bool fix_springings);
+
 // A running-bond brick wall of nx x ny bricks (each meshed mx x my cells) on a fixed base block:
 // the benchmark model of docs/performance.md.
 CaseSpec brick_wall_case(int nx, int ny, int mx, int my);

@@ -1,5 +1,7 @@
 #include "archdem/synthetic.hpp"
 
+#include <cmath>
+
 namespace archdem {
 
 Index add_quad_block(Model& m, const std::array<std::array<double, 2>, 4>& c, int nx, int ny,
@@ -55,6 +57,22 @@ Index add_quad_block(Model& m, const std::array<std::array<double, 2>, 4>& c, in
   b.kind.push_back(kind);
   b.material.push_back(material);
   return block;
+}
+
+void add_semicircular_arch(Model& m, double ri, double re, int n, Index material, bool fix_springings) {
+  constexpr double pi = 3.14159265358979323846;
+  for (int k = 0; k < n; ++k) {
+    const double a0 = pi * k / n, a1 = pi * (k + 1) / n;
+    add_quad_block(m, {{{ri * std::cos(a0), ri * std::sin(a0)}, {re * std::cos(a0), re * std::sin(a0)},
+                        {re * std::cos(a1), re * std::sin(a1)}, {ri * std::cos(a1), ri * std::sin(a1)}}},
+                   2, 2, BlockKind::Voussoir, material);
+  }
+  for (double sgn : {1.0, -1.0}) {
+    const double x0 = sgn > 0 ? ri - 0.2 : -re - 0.2, x1 = sgn > 0 ? re + 0.2 : -ri + 0.2;
+    const Index b = add_rect_block(m, x0, -0.4, x1, 0.0, 4, 2, BlockKind::Abutment, material);
+    if (fix_springings)
+      for (Index g : block_gridpoints(m, b, [](double, double) { return true; })) m.gp.fix[g] = kFixXY;
+  }
 }
 
 CaseSpec brick_wall_case(int nx, int ny, int mx, int my) {

@@ -31,14 +31,7 @@ Model arch() {
   m.rounding = 0.004;
   m.zone_materials.push_back({ZoneLaw::Elastic, 2000.0, 4.14e9, 0.3});
   add_joint(m, 35e9, 7e9, 30.0, 0.05e6, 0.05e6, 30.0, InterfaceKind::Mortar);
-  for (int k = 0; k < kVoussoirs; ++k) {
-    const double a0 = joint_angle(k), a1 = joint_angle(k + 1);
-    add_quad_block(m, {{{kRi * std::cos(a0), kRi * std::sin(a0)}, {kRe * std::cos(a0), kRe * std::sin(a0)},
-                        {kRe * std::cos(a1), kRe * std::sin(a1)}, {kRi * std::cos(a1), kRi * std::sin(a1)}}},
-                   2, 2, BlockKind::Voussoir, 0);
-  }
-  add_rect_block(m, kRi - 0.2, -0.4, kRe + 0.2, 0.0, 4, 2, BlockKind::Abutment, 0);
-  add_rect_block(m, -kRe - 0.2, -0.4, -kRi + 0.2, 0.0, 4, 2, BlockKind::Abutment, 0);
+  add_semicircular_arch(m, kRi, kRe, kVoussoirs, 0, /*fix_springings=*/false);
   detect_contacts(m, true);
   return m;
 }

@@ -31,18 +31,8 @@ RingRun ring_equilibrium(double density_scaling_factor) {
   const double R = 2.0, t = 0.4, ri = R - t / 2, re = R + t / 2;
   const int n = 16;
   Index loaded = -1, loaded_gp = -1;
-  for (int k = 0; k < n; ++k) {
-    const double a0 = kPi * k / n, a1 = kPi * (k + 1) / n;
-    const Index b = add_quad_block(m, {{{ri * std::cos(a0), ri * std::sin(a0)}, {re * std::cos(a0), re * std::sin(a0)},
-                                        {re * std::cos(a1), re * std::sin(a1)}, {ri * std::cos(a1), ri * std::sin(a1)}}},
-                                   2, 2, BlockKind::Voussoir, 0);
-    if (k == 11) loaded = b;  // 123.75 - 135 degrees: quarter span on the left
-  }
-  for (double sgn : {1.0, -1.0}) {
-    const double x0 = sgn > 0 ? ri - 0.2 : -re - 0.2, x1 = sgn > 0 ? re + 0.2 : -ri + 0.2;
-    const Index b = add_rect_block(m, x0, -0.4, x1, 0.0, 4, 2, BlockKind::Abutment, 0);
-    for (Index g : block_gridpoints(m, b, [](double, double) { return true; })) m.gp.fix[g] = kFixXY;
-  }
+  add_semicircular_arch(m, ri, re, n, 0, /*fix_springings=*/true);
+  loaded = 11;  // voussoir 11, 123.75 - 135 degrees: quarter span on the left
   // A point load at quarter span on the extrados of the loaded voussoir, a third of the ring's weight
   // (below the mechanism load: the ring stands, with the joints under the load partly open).
   const double weight = 2000.0 * 9.81 * (n / 2.0 * (re * re - ri * ri) * std::sin(kPi / n));

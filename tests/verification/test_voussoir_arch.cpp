@@ -19,18 +19,7 @@ TEST(Verification, VoussoirArchSelfWeightEquilibrium) {
   add_joint(m, 35e9, 7e9, 30.0, 0.05e6, 0.05e6, 30.0, InterfaceKind::Mortar);
   const double R = 2.0, t = 0.4, ri = R - t / 2, re = R + t / 2;
   const int n = 16;
-  for (int k = 0; k < n; ++k) {
-    const double a0 = kPi * k / n, a1 = kPi * (k + 1) / n;
-    add_quad_block(m, {{{ri * std::cos(a0), ri * std::sin(a0)}, {re * std::cos(a0), re * std::sin(a0)},
-                        {re * std::cos(a1), re * std::sin(a1)}, {ri * std::cos(a1), ri * std::sin(a1)}}},
-                   2, 2, BlockKind::Voussoir, 0);
-  }
-  // Springings: fixed blocks under both ends.
-  for (double sgn : {1.0, -1.0}) {
-    const double x0 = sgn > 0 ? ri - 0.2 : -re - 0.2, x1 = sgn > 0 ? re + 0.2 : -ri + 0.2;
-    const Index b = add_rect_block(m, x0, -0.4, x1, 0.0, 4, 2, BlockKind::Abutment, 0);
-    for (Index g : block_gridpoints(m, b, [](double, double) { return true; })) m.gp.fix[g] = kFixXY;
-  }
+  add_semicircular_arch(m, ri, re, n, 0, /*fix_springings=*/true);  // springings fixed under both ends
   StageSpec eq;
   eq.name = "gravity";
   eq.ratio_tolerance = 1e-5;
