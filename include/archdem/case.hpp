@@ -11,6 +11,10 @@ namespace archdem {
 
 enum class DampingKind : std::uint8_t { Adaptive = 0, Local = 1, None = 2 };
 
+// How zones take the volumetric strain: nodal mixed discretization (Detournay's NMD as in Itasca's
+// codes; the default) or the plain constant-strain triangle (locks under isochoric plastic flow).
+enum class ZoneFormulation : std::uint8_t { NodalMixed = 0, ConstantStrain = 1 };
+
 // Numerical (non-physical) parameters. Defaults and reasons in docs/theory.md; never tuned per case.
 struct SolverParams {
   double timestep_factor = 0.9;     // f_R of eq 12 applied to the Gershgorin nodal-stiffness bound
@@ -18,6 +22,7 @@ struct SolverParams {
   double local_damping = 0.8;       // alpha of local non-viscous damping (Cundall 1989)
   double remap_fraction = 0.25;     // remap when accumulated corner motion > fraction * rounding (eq 6)
   double density_scaling = 0.0;     // 0 = real masses; > 0 = target time step for mass scaling, s
+  ZoneFormulation zone_formulation = ZoneFormulation::NodalMixed;
   std::int64_t ratio_interval = 10; // steps between convergence checks
 };
 

@@ -6,7 +6,7 @@
 
 namespace archdem {
 
-constexpr int kCaseFormatVersion = 1;
+constexpr int kCaseFormatVersion = 2;  // 2: /params@zone_formulation
 
 // Writes atomically (to a temporary name, then rename): a failed write leaves no partial file.
 void write_case(const CaseSpec& c, const std::string& path);

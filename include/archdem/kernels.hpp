@@ -11,11 +11,24 @@
 
 namespace archdem {
 
+// Work arrays of the nodal-mixed zone kernel, owned by the caller and reused every step (the kernel
+// only resizes them, so the steady state does not allocate).
+struct ZoneScratch {
+  std::vector<double> ev_gp;    // per gridpoint: sum of A e_v over its zones, then the nodal mean e_v
+  std::vector<double> area_gp;  // per gridpoint: sum of A over its zones
+  std::vector<double> grad;     // per zone: velocity gradient lxx, lxy, lyx, lyy (pass 1 -> pass 2)
+};
+
 // Zone kinematics and stresses: strain increment and rotation from velocities (t - dt/2) on the current
 // geometry, Jaumann stress rotation, the zone law, and nodal forces -A sigma grad(N) added to gp.fx/fy.
 // When `fmag` is not empty, the magnitude of each force contribution is added to fmag[gp] (for the
 // unbalanced-force ratio).
-void zone_stress_and_forces(Model& m, double dt, std::span<double> fmag);
+// ZoneFormulation::NodalMixed (docs/theory-zone-laws.md, "Nodal mixed discretization"): the volumetric
+// part of each zone's strain increment is replaced by the mean of its three gridpoints' area-weighted
+// volumetric increments, which removes the volumetric locking of constant-strain triangles under
+// isochoric plastic flow. A gridpoint's mean is exact only when all its zones are in the model: the
+// decomposition holds a second layer of zones for this (docs/parallel.md).
+void zone_stress_and_forces(Model& m, double dt, std::span<double> fmag, ZoneFormulation f, ZoneScratch& s);
 
 // Contact forces: relative displacement increment at each contact from velocities, Coulomb-slip law,
 // forces to the corner gridpoint and, by linear interpolation, to the two gridpoints of the facing edge.

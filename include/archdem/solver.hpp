@@ -9,6 +9,7 @@
 
 #include "archdem/case.hpp"
 #include "archdem/communicator.hpp"
+#include "archdem/kernels.hpp"
 
 namespace archdem {
 
@@ -109,6 +110,7 @@ class Solver {
   std::vector<double> gravity_mass_, inertial_mass_, stiffness_, fmag_, uacc_;
   std::vector<std::uint8_t> owned_mask_;  // empty: every gridpoint is owned (serial)
   std::vector<double> term_a_, term_b_;    // per-gridpoint terms of the damping sums (one evaluation)
+  ZoneScratch zone_scratch_;               // work arrays of the zone kernel (nodal mixed discretization)
   std::vector<double> unstable_move_;  // per gridpoint: a move per step beyond this is an instability
   double dt_ = 0, time_ = 0, alpha_ = 0, ratio_ = 1, ke_ = 0;
   std::int64_t step_ = 0, remaps_ = 0;

@@ -617,6 +617,10 @@ BridgeDescription parse_description(const std::string& text, const std::string& 
     p.remap_fraction = nt->positive("remap_fraction", Dim::Dimensionless, p.remap_fraction);
     if (p.remap_fraction >= 1) nt->fail("remap_fraction", "must be in (0, 1)");
     p.density_scaling = nt->non_negative("density_scaling", Dim::Dimensionless, p.density_scaling);
+    p.zone_formulation = nt->choice<ZoneFormulation>("zone_formulation",
+                                                     {{"nodal_mixed", ZoneFormulation::NodalMixed},
+                                                      {"constant_strain", ZoneFormulation::ConstantStrain}},
+                                                     p.zone_formulation);
     std::int64_t ri = nt->integer("ratio_interval", p.ratio_interval);
     if (ri <= 0) nt->fail("ratio_interval", "must be positive");
     p.ratio_interval = ri;

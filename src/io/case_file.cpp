@@ -264,6 +264,7 @@ void write_contents(const CaseSpec& c, Writer& w) {
     w.attr(g, "local_damping", p.local_damping);
     w.attr(g, "remap_fraction", p.remap_fraction);
     w.attr(g, "density_scaling", p.density_scaling);
+    w.attr<std::uint8_t>(g, "zone_formulation", static_cast<std::uint8_t>(p.zone_formulation));
     w.attr<std::int64_t>(g, "ratio_interval", p.ratio_interval);
   }
 }
@@ -557,6 +558,8 @@ CaseSpec read_contents(const Reader& r) {
     p.local_damping = r.attr<double>(g, "/params", "local_damping");
     p.remap_fraction = r.attr<double>(g, "/params", "remap_fraction");
     p.density_scaling = r.attr<double>(g, "/params", "density_scaling");
+    p.zone_formulation = enum_from<ZoneFormulation>(r, "/params@zone_formulation",
+                                                    r.attr<std::uint8_t>(g, "/params", "zone_formulation"), 1);
     p.ratio_interval = r.attr<std::int64_t>(g, "/params", "ratio_interval");
   }
   return c;

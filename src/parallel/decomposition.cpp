@@ -193,6 +193,19 @@ void Decomposition::build_local(const Contacts& carry) {
   for (std::size_t e = 0; e < nz; ++e)
     if (zone_in[e])
       for (Index v : g.zones.gp[e]) gp_in[v] = 1;
+  if (global_.params.zone_formulation == ZoneFormulation::NodalMixed) {
+    // Second layer: every zone around a gridpoint of a first-layer zone, so that the nodal volumetric
+    // strain of each of those gridpoints sums all its zones, in gid order, as on one rank. The second
+    // layer's own forces land only on ghosts (which the halo overwrites), so no exchange is needed.
+    std::vector<std::uint8_t> first = gp_in;
+    for (std::size_t e = 0; e < nz; ++e)
+      if (!zone_in[e])
+        for (Index v : g.zones.gp[e])
+          if (first[v]) zone_in[e] = 1;
+    for (std::size_t e = 0; e < nz; ++e)
+      if (zone_in[e])
+        for (Index v : g.zones.gp[e]) gp_in[v] = 1;
+  }
   for (std::size_t b = 0; b < nb; ++b)
     if (held[b])
       for (Index k = g.blocks.ring_offset[b]; k < g.blocks.ring_offset[b + 1]; ++k) gp_in[g.blocks.ring_gp[k]] = 1;

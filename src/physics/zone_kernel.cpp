@@ -28,7 +28,7 @@ inline TriangleGradients gradients(const double* x, const double* y, const std::
 }
 }  // namespace
 
-void zone_stress_and_forces(Model& m, double dt, std::span<double> fmag) {
+void zone_stress_and_forces(Model& m, double dt, std::span<double> fmag, ZoneFormulation f, ZoneScratch& s) {
   Zones& z = m.zones;
   Gridpoints& p = m.gp;
   const double* x = p.x.data();
@@ -38,49 +38,96 @@ void zone_stress_and_forces(Model& m, double dt, std::span<double> fmag) {
   double* fx = p.fx.data();
   double* fy = p.fy.data();
   const bool with_mag = !fmag.empty();
+  const bool mixed = f == ZoneFormulation::NodalMixed;
   const std::size_t nz = z.size();
   // Law constants once per material (materials were checked when the solver was set up); the table
   // only grows, so the steady state does not allocate.
   static thread_local std::vector<ZoneLawConstants> law;
   law.resize(m.zone_materials.size());
   for (std::size_t k = 0; k < law.size(); ++k) law[k] = zone_law_constants(m.zone_materials[k]);
+
+  const double* ev_node = nullptr;
+  if (mixed) {
+    // Pass 1: velocity gradients, and the area-weighted volumetric strain rate gathered at gridpoints
+    // (zones in index order, so each gridpoint's sum has one order on any partition).
+    s.ev_gp.assign(p.size(), 0.0);
+    s.area_gp.assign(p.size(), 0.0);
+    s.grad.resize(4 * nz);
+    double* ev = s.ev_gp.data();
+    double* ar = s.area_gp.data();
+    double* gr = s.grad.data();
+    for (std::size_t e = 0; e < nz; ++e) {
+      const auto& g = z.gp[e];
+      const TriangleGradients t = gradients(x, y, g);
+      double lxx = 0, lxy = 0, lyx = 0, lyy = 0;
+      for (int i = 0; i < 3; ++i) {
+        lxx += vx[g[i]] * t.bx[i];
+        lxy += vx[g[i]] * t.by[i];
+        lyx += vy[g[i]] * t.bx[i];
+        lyy += vy[g[i]] * t.by[i];
+      }
+      gr[4 * e] = lxx; gr[4 * e + 1] = lxy; gr[4 * e + 2] = lyx; gr[4 * e + 3] = lyy;
+      const double a_ev = t.area * (lxx + lyy);
+      for (int i = 0; i < 3; ++i) {
+        ev[g[i]] += a_ev;
+        ar[g[i]] += t.area;
+      }
+    }
+    for (std::size_t i = 0; i < p.size(); ++i)
+      if (ar[i] > 0) ev[i] /= ar[i];
+    ev_node = ev;
+  }
+
   for (std::size_t e = 0; e < nz; ++e) {
     const auto& g = z.gp[e];
     const TriangleGradients t = gradients(x, y, g);
     // Velocity gradient (t - dt/2) on the geometry at t.
     double lxx = 0, lxy = 0, lyx = 0, lyy = 0;
-    for (int i = 0; i < 3; ++i) {
-      lxx += vx[g[i]] * t.bx[i];
-      lxy += vx[g[i]] * t.by[i];
-      lyx += vy[g[i]] * t.bx[i];
-      lyy += vy[g[i]] * t.by[i];
+    if (mixed) {
+      const double* gr = s.grad.data() + 4 * e;
+      lxx = gr[0]; lxy = gr[1]; lyx = gr[2]; lyy = gr[3];
+    } else {
+      for (int i = 0; i < 3; ++i) {
+        lxx += vx[g[i]] * t.bx[i];
+        lxy += vx[g[i]] * t.by[i];
+        lyx += vy[g[i]] * t.bx[i];
+        lyy += vy[g[i]] * t.by[i];
+      }
     }
-    Stress2D s{z.sxx[e], z.syy[e], z.sxy[e], z.szz[e]};
+    Stress2D st{z.sxx[e], z.syy[e], z.sxy[e], z.szz[e]};
     // Jaumann rotation of the stress by the zone's rigid rotation increment (counter-clockwise).
     const double w = 0.5 * (lyx - lxy) * dt;
-    const double sxx = s.xx, syy = s.yy, sxy = s.xy;
-    s.xx = sxx - 2.0 * sxy * w;
-    s.yy = syy + 2.0 * sxy * w;
-    s.xy = sxy + (sxx - syy) * w;
-    const StrainIncrement de{lxx * dt, lyy * dt, 0.5 * (lxy + lyx) * dt};
+    const double sxx = st.xx, syy = st.yy, sxy = st.xy;
+    st.xx = sxx - 2.0 * sxy * w;
+    st.yy = syy + 2.0 * sxy * w;
+    st.xy = sxy + (sxx - syy) * w;
+    StrainIncrement de{lxx * dt, lyy * dt, 0.5 * (lxy + lyx) * dt};
+    if (mixed) {
+      // Swap the zone's own volumetric rate for the mean of its gridpoints' (in-plane isotropic part:
+      // plane strain, e_zz = 0); the deviatoric part stays the zone's own.
+      const double ev_mix = (ev_node[g[0]] + ev_node[g[1]] + ev_node[g[2]]) * (1.0 / 3.0);
+      const double shift = 0.5 * (ev_mix - (lxx + lyy)) * dt;
+      de.xx += shift;
+      de.yy += shift;
+    }
     const ZoneLawConstants& k = law[z.material[e]];
     std::uint8_t now = kZoneElastic;
     if (k.law == ZoneLaw::Elastic) {  // inline: most zones of a bridge are elastic masonry
       const double lambda_vol = k.lame * (de.xx + de.yy);
-      s.xx += lambda_vol + k.two_g * de.xx;
-      s.yy += lambda_vol + k.two_g * de.yy;
-      s.xy += k.two_g * de.xy;
-      s.zz += lambda_vol;
+      st.xx += lambda_vol + k.two_g * de.xx;
+      st.yy += lambda_vol + k.two_g * de.yy;
+      st.xy += k.two_g * de.xy;
+      st.zz += lambda_vol;
     } else {
-      now = zone_law(k, de, s);
+      now = zone_law(k, de, st);
     }
-    z.sxx[e] = s.xx; z.syy[e] = s.yy; z.sxy[e] = s.xy; z.szz[e] = s.zz;
+    z.sxx[e] = st.xx; z.syy[e] = st.yy; z.sxy[e] = st.xy; z.szz[e] = st.zz;
     // "Now" bits are this step's; "past" bits accumulate (kZoneShearNow << 2 == kZoneShearPast).
     z.state[e] = static_cast<std::uint8_t>((z.state[e] & (kZoneShearPast | kZoneTensionPast)) | now | (now << 2));
     // Nodal forces: f_i = -A sigma grad(N_i), per unit width.
     for (int i = 0; i < 3; ++i) {
-      const double gfx = -t.area * (s.xx * t.bx[i] + s.xy * t.by[i]);
-      const double gfy = -t.area * (s.xy * t.bx[i] + s.yy * t.by[i]);
+      const double gfx = -t.area * (st.xx * t.bx[i] + st.xy * t.by[i]);
+      const double gfy = -t.area * (st.xy * t.bx[i] + st.yy * t.by[i]);
       fx[g[i]] += gfx;
       fy[g[i]] += gfy;
       if (with_mag) fmag[g[i]] += std::sqrt(gfx * gfx + gfy * gfy);

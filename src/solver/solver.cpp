@@ -212,7 +212,7 @@ void Solver::step(bool measure) {
   }
   {
     PhaseTimer t{phase_s_[kPhaseZones]};
-    zone_stress_and_forces(m_, dt_, fmag);
+    zone_stress_and_forces(m_, dt_, fmag, c_.params.zone_formulation, zone_scratch_);
   }
   {
     PhaseTimer t{phase_s_[kPhaseContacts]};

@@ -89,7 +89,8 @@ void expect_rejected(const std::string& path, const std::string& dataset, const 
 }  // namespace
 
 TEST(CaseFile, RoundTripGivesTheIdenticalModel) {
-  const CaseSpec a = default_case();
+  CaseSpec a = default_case();
+  a.params.zone_formulation = ZoneFormulation::ConstantStrain;  // not the default: the file must carry it
   const std::string p = temp_path("roundtrip.h5");
   write_case(a, p);
   const CaseSpec b = read_case(p);
@@ -202,6 +203,7 @@ TEST(CaseFile, RoundTripGivesTheIdenticalModel) {
   EXPECT_EQ(a.params.local_damping, b.params.local_damping);
   EXPECT_EQ(a.params.remap_fraction, b.params.remap_fraction);
   EXPECT_EQ(a.params.density_scaling, b.params.density_scaling);
+  EXPECT_EQ(a.params.zone_formulation, b.params.zone_formulation);
   EXPECT_EQ(a.params.ratio_interval, b.params.ratio_interval);
 }
 

@@ -11,9 +11,10 @@
 using namespace archdem;
 
 namespace {
-CaseSpec bar_case(double factor) {
+CaseSpec bar_case(double factor, ZoneFormulation f = SolverParams{}.zone_formulation) {
   CaseSpec c;
   c.params.damping = DampingKind::None;
+  c.params.zone_formulation = f;
   c.params.timestep_factor = factor;
   Model& m = c.model;
   m.zone_materials.push_back({ZoneLaw::Elastic, 2000.0, 1e9, 0.25});
@@ -41,16 +42,27 @@ TEST(Verification, ComputedTimeStepIsStable) {
   EXPECT_LT(vmax, 1.0);
 }
 
-TEST(Verification, TwoAndAHalfTimesTheStepDivergesWithAnError) {
-  CaseSpec c = bar_case(2.5 * SolverParams{}.timestep_factor);
+// The Gershgorin bound is exact in kind for constant-strain triangles (2.5x diverges). The nodal mixed
+// discretization softens the volumetric modes, the highest frequencies of the mesh, so the same bound is
+// more conservative there; it must still be within 3x of the true limit, or the bound is useless.
+static void expect_divergence(double factor, ZoneFormulation f) {
+  CaseSpec c = bar_case(factor * SolverParams{}.timestep_factor, f);
   SerialCommunicator comm;
   Solver solver(c, comm);
   try {
     solver.run_stage(c.stages[0]);
-    FAIL() << "a run at 2.5x the stable step did not diverge";
+    FAIL() << "a run at " << factor << "x the stable step did not diverge";
   } catch (const RunError& e) {
     const std::string msg = e.what();
     EXPECT_NE(msg.find("instability at step"), std::string::npos) << msg;
     EXPECT_NE(msg.find("gridpoint"), std::string::npos) << msg;
   }
+}
+
+TEST(Verification, TwoAndAHalfTimesTheStepDivergesWithAnError) {
+  expect_divergence(2.5, ZoneFormulation::ConstantStrain);
+}
+
+TEST(Verification, ThreeTimesTheStepDivergesWithNodalMixedZones) {
+  expect_divergence(3.0, ZoneFormulation::NodalMixed);
 }
