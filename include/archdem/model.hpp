@@ -4,12 +4,18 @@
 // the case file, gid == index.
 #include <array>
 #include <string>
+#include <type_traits>
 #include <vector>
 
 #include "archdem/materials.hpp"
 #include "archdem/types.hpp"
 
 namespace archdem {
+
+// What a per-entity field holds: a plain value, or a local index of a gridpoint or a block (which
+// code moving entities between index spaces, such as the decomposition's local <-> global maps and
+// its gather by gid, must translate).
+enum class FieldRole : std::uint8_t { Value, Gridpoint, Block };
 
 struct Gridpoints {
   std::vector<GlobalId> gid;
@@ -28,6 +34,19 @@ struct Gridpoints {
   std::size_t size() const { return x.size(); }
   void resize(std::size_t n);
 };
+
+// The gridpoint state that evolves during a run and is saved in checkpoints and gathered across ranks,
+// in a fixed order: f(name, member pointer, role) per field. Not in it: gid (the key), x0/y0 and block
+// (from the case), fx/fy (recomputed every step).
+template <class F>
+void for_each_gridpoint_state_member(F&& f) {
+  using G = Gridpoints;
+  using enum FieldRole;
+  f("x", &G::x, Value); f("y", &G::y, Value); f("ux", &G::ux, Value); f("uy", &G::uy, Value);
+  f("vx", &G::vx, Value); f("vy", &G::vy, Value); f("mass", &G::mass, Value);
+  f("fx_load", &G::fx_load, Value); f("fy_load", &G::fy_load, Value); f("fix", &G::fix, Value);
+  f("vx_fix", &G::vx_fix, Value); f("vy_fix", &G::vy_fix, Value); f("rx", &G::rx, Value); f("ry", &G::ry, Value);
+}
 
 // Plastic state bits of a zone, kept for plots like the paper's Figure 12.
 enum ZoneState : std::uint8_t {
@@ -50,6 +69,16 @@ struct Zones {
   std::size_t size() const { return gp.size(); }
   void resize(std::size_t n);
 };
+
+// The zone state that evolves during a run (saved in checkpoints, gathered across ranks), in a fixed
+// order: f(name, member pointer, role) per field.
+template <class F>
+void for_each_zone_state_member(F&& f) {
+  using Z = Zones;
+  using enum FieldRole;
+  f("sxx", &Z::sxx, Value); f("syy", &Z::syy, Value); f("sxy", &Z::sxy, Value); f("szz", &Z::szz, Value);
+  f("state", &Z::state, Value);
+}
 
 struct Blocks {
   std::vector<GlobalId> gid;
@@ -108,6 +137,54 @@ struct Contacts {
   void resize(std::size_t n);
   void clear() { resize(0); }
 };
+
+// THE list of per-contact fields, in a fixed order: f(name, member pointer, role) per field. resize,
+// copies between models (decomposition), the gather across ranks and the checkpoint (dataset
+// /contacts/<name>) all go through it, so a new field is added here and in the struct only.
+// Contacts::resize fills new entries with -1 for signed integer fields (indices and ids: "none") and
+// zero otherwise.
+template <class F>
+void for_each_contact_member(F&& f) {
+  using C = Contacts;
+  using enum FieldRole;
+  f("corner", &C::corner, Gridpoint);
+  f("block_a", &C::block_a, Block);
+  f("block_b", &C::block_b, Block);
+  f("e0", &C::e0, Gridpoint);
+  f("e1", &C::e1, Gridpoint);
+  f("type", &C::type, Value);
+  f("xi", &C::xi, Value);
+  f("nx", &C::nx, Value);
+  f("ny", &C::ny, Value);
+  f("gap", &C::gap, Value);
+  f("gap_ref", &C::gap_ref, Value);
+  f("length", &C::length, Value);
+  f("joint", &C::joint, Value);  // a material index, the same on every rank
+  f("fn", &C::fn, Value);
+  f("fs", &C::fs, Value);
+  f("us", &C::us, Value);
+  f("state", &C::state, Value);
+  f("failed", &C::failed, Value);
+  f("dilation", &C::dilation, Value);
+  f("twin", &C::twin, Value);  // already a gid
+}
+
+// The same lists applied to one object: f(name, vector&, role), the vector const when the object is.
+template <class C, class F>
+  requires std::is_same_v<std::remove_const_t<C>, Contacts>
+void for_each_contact_field(C& c, F&& f) {
+  for_each_contact_member([&](const char* name, auto member, FieldRole role) { f(name, c.*member, role); });
+}
+template <class G, class F>
+  requires std::is_same_v<std::remove_const_t<G>, Gridpoints>
+void for_each_gridpoint_state_field(G& g, F&& f) {
+  for_each_gridpoint_state_member([&](const char* name, auto member, FieldRole role) { f(name, g.*member, role); });
+}
+template <class Z, class F>
+  requires std::is_same_v<std::remove_const_t<Z>, Zones>
+void for_each_zone_state_field(Z& z, F&& f) {
+  for_each_zone_state_member([&](const char* name, auto member, FieldRole role) { f(name, z.*member, role); });
+}
 
 struct Model {
   Gridpoints gp;

@@ -4,6 +4,7 @@
 
 #include <cstdio>
 #include <sstream>
+#include <type_traits>
 
 namespace archdem {
 
@@ -17,11 +18,15 @@ struct H5 {
   }
 };
 
-template <class T> hid_t h5type();
-template <> hid_t h5type<double>() { return H5T_NATIVE_DOUBLE; }
-template <> hid_t h5type<std::uint8_t>() { return H5T_NATIVE_UINT8; }
-template <> hid_t h5type<std::int32_t>() { return H5T_NATIVE_INT32; }
-template <> hid_t h5type<std::int64_t>() { return H5T_NATIVE_INT64; }
+template <class T>
+hid_t h5type() {
+  if constexpr (std::is_enum_v<T>) return h5type<std::underlying_type_t<T>>();  // e.g. ContactType: uint8
+  else if constexpr (std::is_same_v<T, double>) return H5T_NATIVE_DOUBLE;
+  else if constexpr (std::is_same_v<T, std::uint8_t>) return H5T_NATIVE_UINT8;
+  else if constexpr (std::is_same_v<T, std::int32_t>) return H5T_NATIVE_INT32;
+  else if constexpr (std::is_same_v<T, std::int64_t>) return H5T_NATIVE_INT64;
+  else static_assert(sizeof(T) == 0, "checkpoint: no HDF5 type for this field");
+}
 
 template <class T>
 void put(hid_t f, const std::string& name, const std::vector<T>& v) {
@@ -93,14 +98,8 @@ void checkpoint_to_model(const Checkpoint& ck, Model& m) {
                      std::to_string(ck.zones) + " zones, " + std::to_string(ck.blocks) + " blocks; the case has " +
                      std::to_string(m.gp.size()) + ", " + std::to_string(m.zones.size()) + ", " +
                      std::to_string(m.blocks.size()));
-  Gridpoints& p = m.gp;
-  const Gridpoints& q = ck.gp;
-  p.x = q.x; p.y = q.y; p.ux = q.ux; p.uy = q.uy; p.vx = q.vx; p.vy = q.vy; p.mass = q.mass;
-  p.fx_load = q.fx_load; p.fy_load = q.fy_load; p.fix = q.fix; p.vx_fix = q.vx_fix; p.vy_fix = q.vy_fix;
-  p.rx = q.rx; p.ry = q.ry;
-  Zones& z = m.zones;
-  z.sxx = ck.zones_state.sxx; z.syy = ck.zones_state.syy; z.sxy = ck.zones_state.sxy; z.szz = ck.zones_state.szz;
-  z.state = ck.zones_state.state;
+  for_each_gridpoint_state_member([&](const char*, auto member, FieldRole) { m.gp.*member = ck.gp.*member; });
+  for_each_zone_state_member([&](const char*, auto member, FieldRole) { m.zones.*member = ck.zones_state.*member; });
 }
 
 void write_checkpoint(const Checkpoint& ck, const std::string& path) {
@@ -123,29 +122,15 @@ void write_checkpoint(const Checkpoint& ck, const std::string& path) {
     }
     const std::string hn = joined(names);
     put(h, "/histories/names", std::vector<std::uint8_t>(hn.begin(), hn.end()));
-    const Gridpoints& p = ck.gp;
-    for (auto [n, v] : {std::pair{"x", &p.x}, {"y", &p.y}, {"ux", &p.ux}, {"uy", &p.uy}, {"vx", &p.vx}, {"vy", &p.vy},
-                        {"mass", &p.mass}, {"fx_load", &p.fx_load}, {"fy_load", &p.fy_load}, {"vx_fix", &p.vx_fix},
-                        {"vy_fix", &p.vy_fix}, {"rx", &p.rx}, {"ry", &p.ry}})
-      put(h, std::string("/gridpoints/") + n, *v);
-    put(h, "/gridpoints/fix", p.fix);
-    const Zones& z = ck.zones_state;
-    for (auto [n, v] : {std::pair{"sxx", &z.sxx}, {"syy", &z.syy}, {"sxy", &z.sxy}, {"szz", &z.szz}})
-      put(h, std::string("/zones/") + n, *v);
-    put(h, "/zones/state", z.state);
-    const Contacts& c = ck.contacts;
-    for (auto [n, v] : {std::pair{"corner", &c.corner}, {"block_a", &c.block_a}, {"block_b", &c.block_b},
-                        {"e0", &c.e0}, {"e1", &c.e1}, {"joint", &c.joint}})
-      put(h, std::string("/contacts/") + n, *v);
-    for (auto [n, v] : {std::pair{"xi", &c.xi}, {"nx", &c.nx}, {"ny", &c.ny}, {"gap", &c.gap}, {"gap_ref", &c.gap_ref},
-                        {"length", &c.length}, {"fn", &c.fn}, {"fs", &c.fs}, {"us", &c.us}, {"dilation", &c.dilation}})
-      put(h, std::string("/contacts/") + n, *v);
-    std::vector<std::uint8_t> type;
-    for (auto t : c.type) type.push_back(static_cast<std::uint8_t>(t));
-    put(h, "/contacts/type", type);
-    put(h, "/contacts/state", c.state);
-    put(h, "/contacts/failed", c.failed);
-    put(h, "/contacts/twin", c.twin);
+    for_each_gridpoint_state_field(ck.gp, [&](const char* n, const auto& v, FieldRole) {
+      put(h, std::string("/gridpoints/") + n, v);
+    });
+    for_each_zone_state_field(ck.zones_state, [&](const char* n, const auto& v, FieldRole) {
+      put(h, std::string("/zones/") + n, v);
+    });
+    for_each_contact_field(ck.contacts, [&](const char* n, const auto& v, FieldRole) {
+      put(h, std::string("/contacts/") + n, v);
+    });
     std::vector<std::int64_t> st_steps;
     std::vector<std::uint8_t> st_reached;
     std::vector<double> st_ratio;
@@ -200,33 +185,23 @@ Checkpoint read_checkpoint(const std::string& path) {
     const std::string ds = "/histories/" + std::to_string(k);
     s.histories.push_back({names[k], get<double>(h, ds, length(h, ds, path), path)});
   }
-  Gridpoints& p = ck.gp;
-  p.resize(ngp);
-  for (auto [n, v] : {std::pair{"x", &p.x}, {"y", &p.y}, {"ux", &p.ux}, {"uy", &p.uy}, {"vx", &p.vx}, {"vy", &p.vy},
-                      {"mass", &p.mass}, {"fx_load", &p.fx_load}, {"fy_load", &p.fy_load}, {"vx_fix", &p.vx_fix},
-                      {"vy_fix", &p.vy_fix}, {"rx", &p.rx}, {"ry", &p.ry}})
-    *v = get<double>(h, std::string("/gridpoints/") + n, ngp, path);
-  p.fix = get<std::uint8_t>(h, "/gridpoints/fix", ngp, path);
-  Zones& z = ck.zones_state;
-  for (auto [n, v] : {std::pair{"sxx", &z.sxx}, {"syy", &z.syy}, {"sxy", &z.sxy}, {"szz", &z.szz}})
-    *v = get<double>(h, std::string("/zones/") + n, nz, path);
-  z.state = get<std::uint8_t>(h, "/zones/state", nz, path);
+  // Each field is read as the type it has in the model (the type it was written with).
+  auto read = [&](const std::string& group, std::size_t n) {
+    return [&, group, n](const char* name, auto& v, FieldRole) {
+      v = get<typename std::decay_t<decltype(v)>::value_type>(h, group + name, n, path);
+    };
+  };
+  ck.gp.resize(ngp);
+  for_each_gridpoint_state_field(ck.gp, read("/gridpoints/", ngp));
+  for_each_zone_state_field(ck.zones_state, read("/zones/", nz));
   Contacts& c = ck.contacts;
-  c.resize(nc);
-  for (auto [n, v] : {std::pair{"corner", &c.corner}, {"block_a", &c.block_a}, {"block_b", &c.block_b},
-                      {"e0", &c.e0}, {"e1", &c.e1}, {"joint", &c.joint}})
-    *v = get<std::int32_t>(h, std::string("/contacts/") + n, nc, path);
-  for (auto [n, v] : {std::pair{"xi", &c.xi}, {"nx", &c.nx}, {"ny", &c.ny}, {"gap", &c.gap}, {"gap_ref", &c.gap_ref},
-                      {"length", &c.length}, {"fn", &c.fn}, {"fs", &c.fs}, {"us", &c.us}, {"dilation", &c.dilation}})
-    *v = get<double>(h, std::string("/contacts/") + n, nc, path);
-  const auto type = get<std::uint8_t>(h, "/contacts/type", nc, path);
-  for (std::size_t i = 0; i < nc; ++i) c.type[i] = static_cast<ContactType>(type[i]);
-  c.state = get<std::uint8_t>(h, "/contacts/state", nc, path);
-  c.failed = get<std::uint8_t>(h, "/contacts/failed", nc, path);
-  c.twin = get<std::int64_t>(h, "/contacts/twin", nc, path);
-  for (std::size_t i = 0; i < nc; ++i)
+  for_each_contact_field(c, read("/contacts/", nc));
+  for (std::size_t i = 0; i < nc; ++i) {
     for (Index g : {c.corner[i], c.e0[i], c.e1[i]})
       if (g < 0 || static_cast<std::size_t>(g) >= ngp) throw InputError("checkpoint '" + path + "': contact gridpoint out of range");
+    for (Index b : {c.block_a[i], c.block_b[i]})
+      if (b < 0 || static_cast<std::size_t>(b) >= ck.blocks) throw InputError("checkpoint '" + path + "': contact block out of range");
+  }
   const auto st_steps = get<std::int64_t>(h, "/stages/steps", ns, path);
   const auto st_reached = get<std::uint8_t>(h, "/stages/reached", ns, path);
   const auto st_ratio = get<double>(h, "/stages/final_ratio", ns, path);

@@ -5,6 +5,7 @@
 #include <ostream>
 #include <string>
 #include <tuple>
+#include <type_traits>
 
 #include "archdem/contact_detection.hpp"
 #include "parallel/mpi_communicator.hpp"
@@ -23,29 +24,37 @@ double box_distance(double axmin, double axmax, double aymin, double aymax, doub
 // Copies contact `i` of `from` to position `k` of `to`, mapping gridpoints and blocks.
 template <class MapGp, class MapBlock>
 void copy_contact(const Contacts& from, std::size_t i, Contacts& to, std::size_t k, MapGp gp, MapBlock blk) {
-  to.corner[k] = gp(from.corner[i]);
-  to.e0[k] = gp(from.e0[i]);
-  to.e1[k] = gp(from.e1[i]);
-  to.block_a[k] = blk(from.block_a[i]);
-  to.block_b[k] = blk(from.block_b[i]);
-  to.type[k] = from.type[i];
-  to.xi[k] = from.xi[i];
-  to.nx[k] = from.nx[i];
-  to.ny[k] = from.ny[i];
-  to.gap[k] = from.gap[i];
-  to.gap_ref[k] = from.gap_ref[i];
-  to.length[k] = from.length[i];
-  to.joint[k] = from.joint[i];
-  to.fn[k] = from.fn[i];
-  to.fs[k] = from.fs[i];
-  to.us[k] = from.us[i];
-  to.state[k] = from.state[i];
-  to.failed[k] = from.failed[i];
-  to.dilation[k] = from.dilation[i];
-  to.twin[k] = from.twin[i];
+  for_each_contact_member([&](const char*, auto member, FieldRole role) {
+    const auto v = (from.*member)[i];
+    if constexpr (std::is_same_v<std::decay_t<decltype(v)>, Index>)
+      (to.*member)[k] = role == FieldRole::Gridpoint ? gp(v) : role == FieldRole::Block ? blk(v) : v;
+    else
+      (to.*member)[k] = v;
+  });
 }
 
-constexpr int kContactFields = 20;
+// Field values travel as doubles in the gathers: exact for the integer fields (indices, gids, bits and
+// enums are far below 2^53).
+template <class T>
+double to_double(T v) {
+  if constexpr (std::is_enum_v<T>)
+    return static_cast<double>(static_cast<std::underlying_type_t<T>>(v));
+  else
+    return static_cast<double>(v);
+}
+template <class T>
+T from_double(double v) {
+  if constexpr (std::is_enum_v<T>)
+    return static_cast<T>(static_cast<std::underlying_type_t<T>>(v));
+  else
+    return static_cast<T>(v);
+}
+
+std::size_t contact_field_count() {
+  std::size_t n = 0;
+  for_each_contact_member([&](const char*, auto, FieldRole) { ++n; });
+  return n;
+}
 
 // Blocks B with rings up to this size keep a contact on every rank that owns any of B's ring
 // gridpoints: for them the facing edge is cheap to hold whole, and update_contact_geometry searches
@@ -386,15 +395,16 @@ Decomposition::GlobalState Decomposition::gather(const Model& m,
                                                  std::span<const std::vector<double>* const> barrays) {
   Model& g = global_.model;
   const std::size_t na = arrays.size();
-  const std::size_t gfields = 15 + na;
+  std::size_t nstate = 0;
+  for_each_gridpoint_state_member([&](const char*, auto, FieldRole) { ++nstate; });
+  const std::size_t gfields = 1 + nstate + na;
   GlobalState out;
   std::vector<double> buf;
   for (std::size_t i = 0; i < m.gp.size(); ++i) {
     if (!owned_[i]) continue;
     const Gridpoints& p = m.gp;
-    buf.insert(buf.end(), {static_cast<double>(p.gid[i]), p.x[i], p.y[i], p.ux[i], p.uy[i], p.vx[i], p.vy[i],
-                           p.mass[i], p.fx_load[i], p.fy_load[i], static_cast<double>(p.fix[i]), p.vx_fix[i],
-                           p.vy_fix[i], p.rx[i], p.ry[i]});
+    buf.push_back(static_cast<double>(p.gid[i]));
+    for_each_gridpoint_state_field(p, [&](const char*, const auto& v, FieldRole) { buf.push_back(to_double(v[i])); });
     for (std::size_t a = 0; a < na; ++a) buf.push_back((*arrays[a])[i]);
   }
   auto all = comm_.allgatherv(std::span<const double>(buf));
@@ -402,24 +412,27 @@ Decomposition::GlobalState Decomposition::gather(const Model& m,
   for (std::size_t k = 0; k + gfields <= all.size(); k += gfields) {
     const double* r = &all[k];
     const auto i = static_cast<std::size_t>(r[0]);
-    g.gp.x[i] = r[1]; g.gp.y[i] = r[2]; g.gp.ux[i] = r[3]; g.gp.uy[i] = r[4]; g.gp.vx[i] = r[5]; g.gp.vy[i] = r[6];
-    g.gp.mass[i] = r[7]; g.gp.fx_load[i] = r[8]; g.gp.fy_load[i] = r[9];
-    g.gp.fix[i] = static_cast<std::uint8_t>(r[10]);
-    g.gp.vx_fix[i] = r[11]; g.gp.vy_fix[i] = r[12]; g.gp.rx[i] = r[13]; g.gp.ry[i] = r[14];
-    for (std::size_t a = 0; a < na; ++a) out.gp_arrays[a][i] = r[15 + a];
+    std::size_t f = 1;
+    for_each_gridpoint_state_field(g.gp, [&](const char*, auto& v, FieldRole) {
+      v[i] = from_double<typename std::decay_t<decltype(v)>::value_type>(r[f++]);
+    });
+    for (std::size_t a = 0; a < na; ++a) out.gp_arrays[a][i] = r[1 + nstate + a];
   }
   buf.clear();
   for (Index e : reported_zones()) {
     const Zones& z = m.zones;
-    buf.insert(buf.end(), {static_cast<double>(z.gid[e]), z.sxx[e], z.syy[e], z.sxy[e], z.szz[e],
-                           static_cast<double>(z.state[e])});
+    buf.push_back(static_cast<double>(z.gid[e]));
+    for_each_zone_state_field(z, [&](const char*, const auto& v, FieldRole) { buf.push_back(to_double(v[e])); });
   }
   all = comm_.allgatherv(std::span<const double>(buf));
-  for (std::size_t k = 0; k + 6 <= all.size(); k += 6) {
+  std::size_t zfields = 1;
+  for_each_zone_state_member([&](const char*, auto, FieldRole) { ++zfields; });
+  for (std::size_t k = 0; k + zfields <= all.size(); k += zfields) {
     const auto e = static_cast<std::size_t>(all[k]);
-    g.zones.sxx[e] = all[k + 1]; g.zones.syy[e] = all[k + 2]; g.zones.sxy[e] = all[k + 3];
-    g.zones.szz[e] = all[k + 4];
-    g.zones.state[e] = static_cast<std::uint8_t>(all[k + 5]);
+    std::size_t f = k + 1;
+    for_each_zone_state_field(g.zones, [&](const char*, auto& v, FieldRole) {
+      v[e] = from_double<typename std::decay_t<decltype(v)>::value_type>(all[f++]);
+    });
   }
   // Block arrays, by the block's reporting rank (every holder has the same values).
   const std::size_t nba = barrays.size();
@@ -436,41 +449,36 @@ Decomposition::GlobalState Decomposition::gather(const Model& m,
   // Contacts, by the owner of their corner, with global ids (= global indices).
   buf.clear();
   const Contacts& c = m.contacts;
-  for (Index i : reported_contacts()) {
-    buf.insert(buf.end(), {static_cast<double>(m.gp.gid[c.corner[i]]), static_cast<double>(m.gp.gid[c.e0[i]]),
-                           static_cast<double>(m.gp.gid[c.e1[i]]), static_cast<double>(m.blocks.gid[c.block_a[i]]),
-                           static_cast<double>(m.blocks.gid[c.block_b[i]]), static_cast<double>(c.type[i]), c.xi[i],
-                           c.nx[i], c.ny[i], c.gap[i], c.gap_ref[i], c.length[i], static_cast<double>(c.joint[i]),
-                           c.fn[i], c.fs[i], c.us[i], static_cast<double>(c.state[i]),
-                           static_cast<double>(c.failed[i]), c.dilation[i], static_cast<double>(c.twin[i])});
-  }
+  for (Index i : reported_contacts())
+    for_each_contact_field(c, [&](const char*, const auto& v, FieldRole role) {
+      if constexpr (std::is_same_v<typename std::decay_t<decltype(v)>::value_type, Index>)
+        buf.push_back(static_cast<double>(role == FieldRole::Gridpoint ? m.gp.gid[v[i]]
+                                          : role == FieldRole::Block   ? m.blocks.gid[v[i]]
+                                                                       : v[i]));
+      else
+        buf.push_back(to_double(v[i]));
+    });
   all = comm_.allgatherv(std::span<const double>(buf));
-  const std::size_t nc = all.size() / kContactFields;
+  const std::size_t nfields = contact_field_count();
+  const std::size_t nc = all.size() / nfields;
+  Contacts gathered;  // in rank order; the global index of a gridpoint or block is its gid
+  gathered.resize(nc);
+  for (std::size_t k = 0; k < nc; ++k) {
+    const double* r = &all[k * nfields];
+    for_each_contact_field(gathered, [&](const char*, auto& v, FieldRole) {
+      v[k] = from_double<typename std::decay_t<decltype(v)>::value_type>(*r++);
+    });
+  }
+  // A rank-independent order: by the persistence key (corner, block B).
   std::vector<std::size_t> order(nc);
   for (std::size_t k = 0; k < nc; ++k) order[k] = k;
   std::sort(order.begin(), order.end(), [&](std::size_t a, std::size_t b) {
-    return std::tie(all[a * kContactFields], all[a * kContactFields + 4]) <
-           std::tie(all[b * kContactFields], all[b * kContactFields + 4]);
+    return std::tie(gathered.corner[a], gathered.block_b[a]) < std::tie(gathered.corner[b], gathered.block_b[b]);
   });
   Contacts& carry = out.contacts;
   carry.resize(nc);
-  for (std::size_t k = 0; k < nc; ++k) {
-    const double* r = &all[order[k] * kContactFields];
-    carry.corner[k] = static_cast<Index>(r[0]);
-    carry.e0[k] = static_cast<Index>(r[1]);
-    carry.e1[k] = static_cast<Index>(r[2]);
-    carry.block_a[k] = static_cast<Index>(r[3]);
-    carry.block_b[k] = static_cast<Index>(r[4]);
-    carry.type[k] = static_cast<ContactType>(static_cast<int>(r[5]));
-    carry.xi[k] = r[6]; carry.nx[k] = r[7]; carry.ny[k] = r[8]; carry.gap[k] = r[9]; carry.gap_ref[k] = r[10];
-    carry.length[k] = r[11];
-    carry.joint[k] = static_cast<Index>(r[12]);
-    carry.fn[k] = r[13]; carry.fs[k] = r[14]; carry.us[k] = r[15];
-    carry.state[k] = static_cast<std::uint8_t>(r[16]);
-    carry.failed[k] = static_cast<std::uint8_t>(r[17]);
-    carry.dilation[k] = r[18];
-    carry.twin[k] = static_cast<GlobalId>(r[19]);
-  }
+  for (std::size_t k = 0; k < nc; ++k)
+    copy_contact(gathered, order[k], carry, k, [](Index v) { return v; }, [](Index v) { return v; });
   return out;
 }
 

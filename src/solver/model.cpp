@@ -21,12 +21,14 @@ void Zones::resize(std::size_t n) {
 }
 
 void Contacts::resize(std::size_t n) {
-  for (auto* v : {&corner, &block_a, &block_b, &e0, &e1, &joint}) v->resize(n, -1);
-  type.resize(n, ContactType::CornerEdge);
-  for (auto* v : {&xi, &nx, &ny, &gap, &gap_ref, &length, &fn, &fs, &us, &dilation}) v->resize(n, 0.0);
-  state.resize(n, kContactIntact);
-  failed.resize(n, 0);
-  twin.resize(n, -1);
+  // -1 ("none") for indices and ids; zero otherwise (ContactType::CornerEdge, kContactIntact, not failed).
+  for_each_contact_field(*this, [n](const char*, auto& v, FieldRole) {
+    using T = typename std::decay_t<decltype(v)>::value_type;
+    if constexpr (std::is_integral_v<T> && std::is_signed_v<T>)
+      v.resize(n, T{-1});
+    else
+      v.resize(n, T{});
+  });
 }
 
 InterfaceKind interface_kind(BlockKind a, BlockKind b) {
