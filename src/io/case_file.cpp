@@ -14,6 +14,7 @@
 #include <map>
 #include <set>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include "archdem/types.hpp"
@@ -122,6 +123,48 @@ std::string numbered(std::size_t i) {
   return buf;
 }
 
+// The datasets of a group that map one to one onto model arrays: f(name, vector) in file order, for
+// both the writer and the reader (the keys and specially treated datasets are handled by each).
+template <class G, class F>
+void gridpoint_datasets(G& gp, F&& f) {
+  f("x0", gp.x0); f("y0", gp.y0); f("fix", gp.fix); f("vx_fix", gp.vx_fix); f("vy_fix", gp.vy_fix);
+  f("fx_load", gp.fx_load); f("fy_load", gp.fy_load); f("block", gp.block);
+}
+template <class Z, class F>
+void zone_stress_datasets(Z& z, F&& f) {  // optional in the reader: zero when absent
+  f("sxx", z.sxx); f("syy", z.syy); f("sxy", z.sxy); f("szz", z.szz);
+}
+// f(name, vector, rows): rows expected in the reader, -1 for any.
+template <class B, class F>
+void block_datasets(B& b, long nb, F&& f) {
+  f("material", b.material, nb); f("ring_offset", b.ring_offset, nb + 1); f("ring_gp", b.ring_gp, -1L);
+  f("zone_offset", b.zone_offset, nb + 1); f("zone_list", b.zone_list, -1L);
+}
+// Material properties, one dataset per property (the laws are written separately, as bytes).
+constexpr std::pair<const char*, double ZoneMaterial::*> kZoneMaterialColumns[] = {
+    {"density", &ZoneMaterial::density},   {"young", &ZoneMaterial::young},
+    {"poisson", &ZoneMaterial::poisson},   {"friction", &ZoneMaterial::friction_deg},
+    {"cohesion", &ZoneMaterial::cohesion}, {"tension", &ZoneMaterial::tension},
+    {"dilation", &ZoneMaterial::dilation_deg}};
+constexpr std::pair<const char*, double JointMaterial::*> kJointMaterialColumns[] = {
+    {"kn", &JointMaterial::kn},
+    {"ks", &JointMaterial::ks},
+    {"friction", &JointMaterial::friction_deg},
+    {"cohesion", &JointMaterial::cohesion},
+    {"tension", &JointMaterial::tension},
+    {"dilation", &JointMaterial::dilation_deg},
+    {"friction_residual", &JointMaterial::friction_res_deg},
+    {"cohesion_residual", &JointMaterial::cohesion_res},
+    {"tension_residual", &JointMaterial::tension_res}};
+
+template <class M>
+std::vector<double> column(const std::vector<M>& rows, double M::*member) {
+  std::vector<double> v;
+  v.reserve(rows.size());
+  for (const M& r : rows) v.push_back(r.*member);
+  return v;
+}
+
 void write_contents(const CaseSpec& c, Writer& w) {
   const Model& m = c.model;
   const hid_t f = w.file();
@@ -136,14 +179,7 @@ void write_contents(const CaseSpec& c, Writer& w) {
   {
     auto g = w.group(f, "gridpoints");
     w.dataset(g, "gid", m.gp.gid);
-    w.dataset(g, "x0", m.gp.x0);
-    w.dataset(g, "y0", m.gp.y0);
-    w.dataset(g, "fix", m.gp.fix);
-    w.dataset(g, "vx_fix", m.gp.vx_fix);
-    w.dataset(g, "vy_fix", m.gp.vy_fix);
-    w.dataset(g, "fx_load", m.gp.fx_load);
-    w.dataset(g, "fy_load", m.gp.fy_load);
-    w.dataset(g, "block", m.gp.block);
+    gridpoint_datasets(m.gp, [&](const char* name, const auto& v) { w.dataset(g, name, v); });
   }
   {
     auto g = w.group(f, "zones");
@@ -155,10 +191,7 @@ void write_contents(const CaseSpec& c, Writer& w) {
     w.dataset(g, "material", m.zones.material);
     w.dataset(g, "block", m.zones.block);
     w.dataset(g, "area0", m.zones.area0);
-    w.dataset(g, "sxx", m.zones.sxx);
-    w.dataset(g, "syy", m.zones.syy);
-    w.dataset(g, "sxy", m.zones.sxy);
-    w.dataset(g, "szz", m.zones.szz);
+    zone_stress_datasets(m.zones, [&](const char* name, const auto& v) { w.dataset(g, name, v); });
   }
   {
     auto g = w.group(f, "blocks");
@@ -166,57 +199,17 @@ void write_contents(const CaseSpec& c, Writer& w) {
     for (auto k : m.blocks.kind) kind.push_back(static_cast<std::uint8_t>(k));
     w.dataset(g, "gid", m.blocks.gid);
     w.dataset(g, "kind", kind);
-    w.dataset(g, "material", m.blocks.material);
-    w.dataset(g, "ring_offset", m.blocks.ring_offset);
-    w.dataset(g, "ring_gp", m.blocks.ring_gp);
-    w.dataset(g, "zone_offset", m.blocks.zone_offset);
-    w.dataset(g, "zone_list", m.blocks.zone_list);
+    block_datasets(m.blocks, 0, [&](const char* name, const auto& v, long) { w.dataset(g, name, v); });
   }
   {
     auto g = w.group(f, "materials");
     auto z = w.group(g, "zone");
     std::vector<std::uint8_t> law;
-    std::vector<double> rho, e, nu, phi, coh, ten, psi;
-    for (const auto& zm : m.zone_materials) {
-      law.push_back(static_cast<std::uint8_t>(zm.law));
-      rho.push_back(zm.density);
-      e.push_back(zm.young);
-      nu.push_back(zm.poisson);
-      phi.push_back(zm.friction_deg);
-      coh.push_back(zm.cohesion);
-      ten.push_back(zm.tension);
-      psi.push_back(zm.dilation_deg);
-    }
+    for (const auto& zm : m.zone_materials) law.push_back(static_cast<std::uint8_t>(zm.law));
     w.dataset(z, "law", law);
-    w.dataset(z, "density", rho);
-    w.dataset(z, "young", e);
-    w.dataset(z, "poisson", nu);
-    w.dataset(z, "friction", phi);
-    w.dataset(z, "cohesion", coh);
-    w.dataset(z, "tension", ten);
-    w.dataset(z, "dilation", psi);
+    for (auto [name, member] : kZoneMaterialColumns) w.dataset(z, name, column(m.zone_materials, member));
     auto j = w.group(g, "joint");
-    std::vector<double> kn, ks, jf, jc, jt, jd, fr, cr, tr;
-    for (const auto& jm : m.joint_materials) {
-      kn.push_back(jm.kn);
-      ks.push_back(jm.ks);
-      jf.push_back(jm.friction_deg);
-      jc.push_back(jm.cohesion);
-      jt.push_back(jm.tension);
-      jd.push_back(jm.dilation_deg);
-      fr.push_back(jm.friction_res_deg);
-      cr.push_back(jm.cohesion_res);
-      tr.push_back(jm.tension_res);
-    }
-    w.dataset(j, "kn", kn);
-    w.dataset(j, "ks", ks);
-    w.dataset(j, "friction", jf);
-    w.dataset(j, "cohesion", jc);
-    w.dataset(j, "tension", jt);
-    w.dataset(j, "dilation", jd);
-    w.dataset(j, "friction_residual", fr);
-    w.dataset(j, "cohesion_residual", cr);
-    w.dataset(j, "tension_residual", tr);
+    for (auto [name, member] : kJointMaterialColumns) w.dataset(j, name, column(m.joint_materials, member));
   }
   {
     auto g = w.group(f, "interfaces");
@@ -411,16 +404,11 @@ CaseSpec read_contents(const Reader& r) {
   const long ngp = static_cast<long>(gid.size());
   m.gp.resize(gid.size());
   m.gp.gid = gid;
-  m.gp.x0 = r.dataset<double>("/gridpoints/x0", ngp);
-  m.gp.y0 = r.dataset<double>("/gridpoints/y0", ngp);
+  gridpoint_datasets(m.gp, [&](const char* name, auto& v) {
+    v = r.dataset<typename std::decay_t<decltype(v)>::value_type>(std::string("/gridpoints/") + name, ngp);
+  });
   m.gp.x = m.gp.x0;
   m.gp.y = m.gp.y0;
-  m.gp.fix = r.dataset<std::uint8_t>("/gridpoints/fix", ngp);
-  m.gp.vx_fix = r.dataset<double>("/gridpoints/vx_fix", ngp);
-  m.gp.vy_fix = r.dataset<double>("/gridpoints/vy_fix", ngp);
-  m.gp.fx_load = r.dataset<double>("/gridpoints/fx_load", ngp);
-  m.gp.fy_load = r.dataset<double>("/gridpoints/fy_load", ngp);
-  m.gp.block = r.dataset<Index>("/gridpoints/block", ngp);
 
   auto zgid = r.dataset<std::int64_t>("/zones/gid");
   const long nz = static_cast<long>(zgid.size());
@@ -430,10 +418,9 @@ CaseSpec read_contents(const Reader& r) {
   for (long z = 0; z < nz; ++z) m.zones.gp[z] = {zgp[3 * z], zgp[3 * z + 1], zgp[3 * z + 2]};
   m.zones.material = r.dataset<Index>("/zones/material", nz);
   m.zones.block = r.dataset<Index>("/zones/block", nz);
-  m.zones.sxx = r.dataset<double>("/zones/sxx", nz, 1, true);
-  m.zones.syy = r.dataset<double>("/zones/syy", nz, 1, true);
-  m.zones.sxy = r.dataset<double>("/zones/sxy", nz, 1, true);
-  m.zones.szz = r.dataset<double>("/zones/szz", nz, 1, true);
+  zone_stress_datasets(m.zones, [&](const char* name, auto& v) {
+    v = r.dataset<double>(std::string("/zones/") + name, nz, 1, true);
+  });
   const bool have_area = r.exists("/zones/area0");
   if (have_area) {
     m.zones.area0 = r.dataset<double>("/zones/area0", nz);
@@ -454,48 +441,29 @@ CaseSpec read_contents(const Reader& r) {
   m.blocks.gid = bgid;
   for (auto k : r.dataset<std::uint8_t>("/blocks/kind", nb))
     m.blocks.kind.push_back(enum_from<BlockKind>(r, "/blocks/kind", k, static_cast<std::uint8_t>(BlockKind::Generic)));
-  m.blocks.material = r.dataset<Index>("/blocks/material", nb);
-  m.blocks.ring_offset = r.dataset<Index>("/blocks/ring_offset", nb + 1);
-  m.blocks.ring_gp = r.dataset<Index>("/blocks/ring_gp");
-  m.blocks.zone_offset = r.dataset<Index>("/blocks/zone_offset", nb + 1);
-  m.blocks.zone_list = r.dataset<Index>("/blocks/zone_list");
+  block_datasets(m.blocks, nb, [&](const char* name, auto& v, long rows) {
+    v = r.dataset<Index>(std::string("/blocks/") + name, rows);
+  });
 
   {
     auto law = r.dataset<std::uint8_t>("/materials/zone/law");
     const long n = static_cast<long>(law.size());
-    auto rho = r.dataset<double>("/materials/zone/density", n);
-    auto e = r.dataset<double>("/materials/zone/young", n);
-    auto nu = r.dataset<double>("/materials/zone/poisson", n);
-    auto phi = r.dataset<double>("/materials/zone/friction", n);
-    auto coh = r.dataset<double>("/materials/zone/cohesion", n);
-    auto ten = r.dataset<double>("/materials/zone/tension", n);
-    auto psi = r.dataset<double>("/materials/zone/dilation", n);
-    for (long i = 0; i < n; ++i) {
-      ZoneMaterial zm;
-      zm.law = enum_from<ZoneLaw>(r, "/materials/zone/law", law[i], 1);
-      zm.density = rho[i];
-      zm.young = e[i];
-      zm.poisson = nu[i];
-      zm.friction_deg = phi[i];
-      zm.cohesion = coh[i];
-      zm.tension = ten[i];
-      zm.dilation_deg = psi[i];
-      m.zone_materials.push_back(zm);
+    m.zone_materials.resize(law.size());
+    for (auto [name, member] : kZoneMaterialColumns) {
+      const auto v = r.dataset<double>(std::string("/materials/zone/") + name, n);
+      for (long i = 0; i < n; ++i) m.zone_materials[i].*member = v[i];
     }
+    for (long i = 0; i < n; ++i) m.zone_materials[i].law = enum_from<ZoneLaw>(r, "/materials/zone/law", law[i], 1);
   }
   {
-    auto kn = r.dataset<double>("/materials/joint/kn");
-    const long n = static_cast<long>(kn.size());
-    auto ks = r.dataset<double>("/materials/joint/ks", n);
-    auto jf = r.dataset<double>("/materials/joint/friction", n);
-    auto jc = r.dataset<double>("/materials/joint/cohesion", n);
-    auto jt = r.dataset<double>("/materials/joint/tension", n);
-    auto jd = r.dataset<double>("/materials/joint/dilation", n);
-    auto fr = r.dataset<double>("/materials/joint/friction_residual", n);
-    auto cr = r.dataset<double>("/materials/joint/cohesion_residual", n);
-    auto tr = r.dataset<double>("/materials/joint/tension_residual", n);
-    for (long i = 0; i < n; ++i)
-      m.joint_materials.push_back({kn[i], ks[i], jf[i], jc[i], jt[i], jd[i], fr[i], cr[i], tr[i]});
+    // The first column's length sets the number of joint materials.
+    const std::string first = std::string("/materials/joint/") + kJointMaterialColumns[0].first;
+    const long n = static_cast<long>(r.dataset<double>(first).size());
+    m.joint_materials.resize(n);
+    for (auto [name, member] : kJointMaterialColumns) {
+      const auto v = r.dataset<double>(std::string("/materials/joint/") + name, n);
+      for (long i = 0; i < n; ++i) m.joint_materials[i].*member = v[i];
+    }
   }
   {
     auto ij = r.dataset<Index>("/interfaces/interface_joint", 5);
