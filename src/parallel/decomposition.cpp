@@ -43,17 +43,11 @@ double to_double(T v) {
     return static_cast<double>(v);
 }
 template <class T>
-T from_double(double v) {
+void set_from_double(T& out, double v) {
   if constexpr (std::is_enum_v<T>)
-    return static_cast<T>(static_cast<std::underlying_type_t<T>>(v));
+    out = static_cast<T>(static_cast<std::underlying_type_t<T>>(v));
   else
-    return static_cast<T>(v);
-}
-
-std::size_t contact_field_count() {
-  std::size_t n = 0;
-  for_each_contact_member([&](const char*, auto, FieldRole) { ++n; });
-  return n;
+    out = static_cast<T>(v);
 }
 
 // Blocks B with rings up to this size keep a contact on every rank that owns any of B's ring
@@ -414,7 +408,7 @@ Decomposition::GlobalState Decomposition::gather(const Model& m,
     const auto i = static_cast<std::size_t>(r[0]);
     std::size_t f = 1;
     for_each_gridpoint_state_field(g.gp, [&](const char*, auto& v, FieldRole) {
-      v[i] = from_double<typename std::decay_t<decltype(v)>::value_type>(r[f++]);
+      set_from_double(v[i], r[f++]);
     });
     for (std::size_t a = 0; a < na; ++a) out.gp_arrays[a][i] = r[1 + nstate + a];
   }
@@ -431,7 +425,7 @@ Decomposition::GlobalState Decomposition::gather(const Model& m,
     const auto e = static_cast<std::size_t>(all[k]);
     std::size_t f = k + 1;
     for_each_zone_state_field(g.zones, [&](const char*, auto& v, FieldRole) {
-      v[e] = from_double<typename std::decay_t<decltype(v)>::value_type>(all[f++]);
+      set_from_double(v[e], all[f++]);
     });
   }
   // Block arrays, by the block's reporting rank (every holder has the same values).
@@ -459,14 +453,15 @@ Decomposition::GlobalState Decomposition::gather(const Model& m,
         buf.push_back(to_double(v[i]));
     });
   all = comm_.allgatherv(std::span<const double>(buf));
-  const std::size_t nfields = contact_field_count();
+  std::size_t nfields = 0;
+  for_each_contact_member([&](const char*, auto, FieldRole) { ++nfields; });
   const std::size_t nc = all.size() / nfields;
   Contacts gathered;  // in rank order; the global index of a gridpoint or block is its gid
   gathered.resize(nc);
   for (std::size_t k = 0; k < nc; ++k) {
     const double* r = &all[k * nfields];
     for_each_contact_field(gathered, [&](const char*, auto& v, FieldRole) {
-      v[k] = from_double<typename std::decay_t<decltype(v)>::value_type>(*r++);
+      set_from_double(v[k], *r++);
     });
   }
   // A rank-independent order: by the persistence key (corner, block B).
