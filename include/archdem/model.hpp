@@ -39,7 +39,7 @@ struct Gridpoints {
 // in a fixed order: f(name, member pointer, role) per field. Not in it: gid (the key), x0/y0 and block
 // (from the case), fx/fy (recomputed every step).
 template <class F>
-void for_each_gridpoint_state_member(F&& f) {
+constexpr void for_each_gridpoint_state_member(F&& f) {
   using G = Gridpoints;
   using enum FieldRole;
   f("x", &G::x, Value); f("y", &G::y, Value); f("ux", &G::ux, Value); f("uy", &G::uy, Value);
@@ -73,7 +73,7 @@ struct Zones {
 // The zone state that evolves during a run (saved in checkpoints, gathered across ranks), in a fixed
 // order: f(name, member pointer, role) per field.
 template <class F>
-void for_each_zone_state_member(F&& f) {
+constexpr void for_each_zone_state_member(F&& f) {
   using Z = Zones;
   using enum FieldRole;
   f("sxx", &Z::sxx, Value); f("syy", &Z::syy, Value); f("sxy", &Z::sxy, Value); f("szz", &Z::szz, Value);
@@ -144,7 +144,7 @@ struct Contacts {
 // Contacts::resize fills new entries with -1 for signed integer fields (indices and ids: "none") and
 // zero otherwise.
 template <class F>
-void for_each_contact_member(F&& f) {
+constexpr void for_each_contact_member(F&& f) {
   using C = Contacts;
   using enum FieldRole;
   f("corner", &C::corner, Gridpoint);
@@ -168,6 +168,16 @@ void for_each_contact_member(F&& f) {
   f("dilation", &C::dilation, Value);
   f("twin", &C::twin, Value);  // already a gid
 }
+
+constexpr std::size_t contact_field_count() {
+  std::size_t n = 0;
+  for_each_contact_member([&](const char*, auto, FieldRole) { ++n; });
+  return n;
+}
+// Every member of Contacts is a per-contact vector, so a field added to the struct but not to the list
+// fails here.
+static_assert(sizeof(Contacts) == contact_field_count() * sizeof(std::vector<double>),
+              "a member of Contacts is missing from for_each_contact_member");
 
 // The same lists applied to one object: f(name, vector&, role), the vector const when the object is.
 template <class C, class F>

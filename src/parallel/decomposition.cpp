@@ -453,8 +453,7 @@ Decomposition::GlobalState Decomposition::gather(const Model& m,
         buf.push_back(to_double(v[i]));
     });
   all = comm_.allgatherv(std::span<const double>(buf));
-  std::size_t nfields = 0;
-  for_each_contact_member([&](const char*, auto, FieldRole) { ++nfields; });
+  constexpr std::size_t nfields = contact_field_count();
   const std::size_t nc = all.size() / nfields;
   Contacts gathered;  // in rank order; the global index of a gridpoint or block is its gid
   gathered.resize(nc);
