@@ -290,6 +290,157 @@ Geometry contact_geometry(const Model& m, Index a, Index ka, Index b, const Clos
   });
 }
 
+
+namespace {
+
+// Whole ring of block b (n edges): every feature.
+template <class VertexAt>
+void search_whole_ring(Index n, double px, double py, VertexAt&& vertex_at, Closest& best) {
+  const double inf = std::numeric_limits<double>::infinity();
+  for (Index k = 0; k < n; ++k) {
+    const Vertex& v0 = vertex_at(k);
+    const Vertex& v1 = vertex_at(k + 1 == n ? 0 : k + 1);
+    consider_segment(v0, v1, k, px, py, inf, best);
+    consider_vertex(v0, k, px, py, inf, best);
+    consider_vertex(v1, k + 1 == n ? 0 : k + 1, px, py, inf, best);
+  }
+}
+
+// The reference search (the per-step search before the feature-first one, kept for the tests): the
+// window of edges kb-2 .. kb+2 (five flat parts, six vertices), the whole ring when the ring has at
+// most five edges or no feature of the window has the point in its region. vertex_at(k) gives the
+// rounding of vertex k (0 <= k < n).
+template <class VertexAt>
+Closest search_window(Index n, Index kb, double px, double py, VertexAt&& vertex_at) {
+  const double inf = std::numeric_limits<double>::infinity();
+  Closest best;
+  if (n <= 5) {
+    search_whole_ring(n, px, py, vertex_at, best);
+    return best;
+  }
+  // Segments first, then the vertices (the order of the offers does not change the choice, but an
+  // early close segment lets far vertices skip their square root).
+  constexpr Index kWindow = 5;
+  const Vertex* v[kWindow + 1];
+  Index kk[kWindow + 1];
+  kk[0] = wrap(kb - 2, n);
+  for (Index j = 1; j <= kWindow; ++j) kk[j] = kk[j - 1] + 1 == n ? 0 : kk[j - 1] + 1;
+  for (Index j = 0; j <= kWindow; ++j) v[j] = &vertex_at(kk[j]);
+  for (Index j = 0; j < kWindow; ++j) consider_segment(*v[j], *v[j + 1], kk[j], px, py, inf, best);
+  for (Index j = 0; j <= kWindow; ++j) consider_vertex(*v[j], kk[j], px, py, inf, best);
+  if (best.kind == Feature::None) search_whole_ring(n, px, py, vertex_at, best);
+  return best;
+}
+
+// Feature-first search, same result as search_window bit for bit (docs/theory-contacts.md,
+// "Per-step geometry update"). The window's choice is the minimum, by the total order (dist, kind,
+// index) of `better`, over the window features whose region contains the point; it does not depend on
+// the order of the offers. So: offer first the three features of the current facing edge kb (its flat
+// part and its two end vertices: the previous step's feature is one of them), then each other window
+// feature only if it could still win, i.e. unless a lower bound on its distance, from gridpoint
+// positions alone (no rounding), exceeds the best distance so far. A skipped feature has a distance
+// > best.dist, so it could not have been chosen; an offered one is offered with the same numbers.
+// Lower bounds: the flat part of edge j lies on the edge, so its distance (|perpendicular distance|,
+// the point's projection within the flat part up to kRegionTol) is at least the distance to the
+// edge's bounding box; an arc at vertex j lies within the triangle (vertex, tangent points), i.e.
+// within d' <= d of the vertex, so its distance is at least |p - vertex| - d; an unrounded vertex's is
+// |p - vertex|. The margins (1e-9 relative and 1e-9 of the coordinate, arc-radius and edge scales)
+// exceed the round-off of both the bound and the candidate's distance (a few ulps, 1e-16 relative) by
+// orders of magnitude, so a skip is certain; they cost nothing measurable in skips.
+template <class VertexAt, class PositionAt>
+Closest search_feature_first(Index n, Index kb, double px, double py, double d, VertexAt&& vertex_at,
+                             PositionAt&& position_at) {
+  const double inf = std::numeric_limits<double>::infinity();
+  Closest best;
+  if (n <= 5) {
+    search_whole_ring(n, px, py, vertex_at, best);
+    return best;
+  }
+  // Ring indices of the window's vertices, offsets -2 .. +3 from kb: kk[j + 2].
+  Index kk[6];
+  kk[2] = wrap(kb, n);
+  kk[1] = kk[2] == 0 ? n - 1 : kk[2] - 1;
+  kk[0] = kk[1] == 0 ? n - 1 : kk[1] - 1;
+  for (int j = 3; j < 6; ++j) kk[j] = kk[j - 1] + 1 == n ? 0 : kk[j - 1] + 1;
+  const Vertex* v[6] = {nullptr, nullptr, nullptr, nullptr, nullptr, nullptr};
+  auto rounding = [&](int j) -> const Vertex& {
+    if (!v[j]) v[j] = &vertex_at(kk[j]);
+    return *v[j];
+  };
+  // The current edge: its flat part and its two end vertices.
+  consider_segment(rounding(2), rounding(3), kk[2], px, py, inf, best);
+  consider_vertex(rounding(2), kk[2], px, py, inf, best);
+  consider_vertex(rounding(3), kk[3], px, py, inf, best);
+
+  double gx[6], gy[6];
+  for (int j = 0; j < 6; ++j) position_at(kk[j], gx[j], gy[j]);
+  const double scale = 1e-9 * (std::abs(px) + std::abs(py) + 200.0 * d);
+  // Distance threshold beyond which a feature cannot beat `best`; infinite while there is no best.
+  auto threshold = [&]() { return best.dist + 1e-9 * best.dist + scale; };
+  auto segment_far = [&](int j) {  // flat part of the edge from window vertex j to j + 1
+    if (best.kind == Feature::None) return false;
+    const double xmin = std::min(gx[j], gx[j + 1]), xmax = std::max(gx[j], gx[j + 1]);
+    const double ymin = std::min(gy[j], gy[j + 1]), ymax = std::max(gy[j], gy[j + 1]);
+    const double ex = std::max(0.0, std::max(xmin - px, px - xmax));
+    const double ey = std::max(0.0, std::max(ymin - py, py - ymax));
+    const double t = threshold() + 1e-9 * ((xmax - xmin) + (ymax - ymin));
+    return ex * ex + ey * ey > t * t * (1.0 + 1e-8);
+  };
+  auto vertex_far = [&](int j) {  // arc or point of window vertex j
+    if (best.kind == Feature::None) return false;
+    const double qx = px - gx[j], qy = py - gy[j];
+    const double t = threshold() + d;
+    return qx * qx + qy * qy > t * t * (1.0 + 1e-8);
+  };
+  // Nearest first (the sooner a close feature is found, the more of the others are skipped).
+  if (!segment_far(1)) consider_segment(rounding(1), rounding(2), kk[1], px, py, inf, best);
+  if (!segment_far(3)) consider_segment(rounding(3), rounding(4), kk[3], px, py, inf, best);
+  if (!vertex_far(1)) consider_vertex(rounding(1), kk[1], px, py, inf, best);
+  if (!vertex_far(4)) consider_vertex(rounding(4), kk[4], px, py, inf, best);
+  if (!segment_far(0)) consider_segment(rounding(0), rounding(1), kk[0], px, py, inf, best);
+  if (!segment_far(4)) consider_segment(rounding(4), rounding(5), kk[4], px, py, inf, best);
+  if (!vertex_far(0)) consider_vertex(rounding(0), kk[0], px, py, inf, best);
+  if (!vertex_far(5)) consider_vertex(rounding(5), kk[5], px, py, inf, best);
+  if (best.kind == Feature::None) search_whole_ring(n, px, py, vertex_at, best);
+  return best;
+}
+
+}  // namespace
+
+Closest closest_feature_window(const Model& m, Index b, Index kb, double px, double py, double d) {
+  const Index n = m.blocks.ring_size(b);
+  // Uncached roundings (the test's reference): one slot per ring vertex, each filled once.
+  std::vector<Vertex> ring(static_cast<std::size_t>(n));
+  std::vector<char> done(static_cast<std::size_t>(n), 0);
+  auto vertex_at = [&](Index k) -> const Vertex& {
+    if (!done[k]) {
+      round_vertex(m, b, k, d, ring[k]);
+      done[k] = 1;
+    }
+    return ring[k];
+  };
+  return search_window(n, wrap(kb, n), px, py, vertex_at);
+}
+
+Closest closest_feature_first(const Model& m, Index b, Index kb, double px, double py, double d) {
+  const Index n = m.blocks.ring_size(b);
+  std::vector<Vertex> ring(static_cast<std::size_t>(n));
+  std::vector<char> done(static_cast<std::size_t>(n), 0);
+  auto vertex_at = [&](Index k) -> const Vertex& {
+    if (!done[k]) {
+      round_vertex(m, b, k, d, ring[k]);
+      done[k] = 1;
+    }
+    return ring[k];
+  };
+  auto position_at = [&](Index k, double& x, double& y) {
+    const Index g = m.blocks.ring_gp[m.blocks.ring_offset[b] + k];
+    x = m.gp.x[g];
+    y = m.gp.y[g];
+  };
+  return search_feature_first(n, wrap(kb, n), px, py, d, vertex_at, position_at);
+}
+
 }  // namespace archdem::contact
 
 namespace archdem {
@@ -297,8 +448,8 @@ namespace archdem {
 namespace {
 
 // Roundings of the boundary vertices at the current positions, computed at most once per vertex and
-// per call of update_contact_geometry (a vertex is shared by the windows of all contacts on its
-// edges). Indexed by ring position; `stamp` says in which call an entry was computed.
+// per call of update_contact_geometry (a vertex is shared by the searches of all contacts near it).
+// Indexed by ring position; `stamp` says in which call an entry was computed.
 struct RoundingCache {
   std::vector<contact::Vertex> vertex;
   std::vector<std::uint64_t> stamp;
@@ -314,7 +465,6 @@ void update_contact_geometry(Model& m) {
   if (m.blocks.ring_pos.size() != m.gp.size())
     throw RunError("update_contact_geometry: block ring index not built (call detect_contacts first)");
   const double d = m.rounding;
-  const double inf = std::numeric_limits<double>::infinity();
   // One cache per thread; it grows only when a model with more boundary vertices comes along.
   static thread_local RoundingCache cache;
   const std::size_t nring = m.blocks.ring_gp.size();
@@ -324,6 +474,9 @@ void update_contact_geometry(Model& m) {
   }
   const std::uint64_t call = ++cache.call;
   const Index* ring_offset = m.blocks.ring_offset.data();
+  const Index* ring_gp = m.blocks.ring_gp.data();
+  const double* X = m.gp.x.data();
+  const double* Y = m.gp.y.data();
   // Rounding of vertex kk (already reduced) of block blk, computed at most once per call.
   auto vertex_at = [&](Index blk, Index kk) -> const Vertex& {
     const std::size_t pos = static_cast<std::size_t>(ring_offset[blk] + kk);
@@ -336,39 +489,20 @@ void update_contact_geometry(Model& m) {
   auto vertex = [&](Index blk, Index k) -> const Vertex& {
     return vertex_at(blk, wrap(k, ring_offset[blk + 1] - ring_offset[blk]));
   };
-  auto whole_ring = [&](Index b, Index n, double px, double py, Closest& best) {
-    for (Index k = 0; k < n; ++k) {
-      const Vertex& v0 = vertex_at(b, k);
-      const Vertex& v1 = vertex_at(b, k + 1 == n ? 0 : k + 1);
-      consider_segment(v0, v1, k, px, py, inf, best);
-      consider_vertex(v0, k, px, py, inf, best);
-      consider_vertex(v1, k + 1 == n ? 0 : k + 1, px, py, inf, best);
-    }
-  };
   for (std::size_t i = 0; i < c.size(); ++i) {
     const Index a = c.block_a[i], b = c.block_b[i];
+    const Index off = ring_offset[b];
     const Index ka = m.blocks.ring_pos[c.corner[i]] - ring_offset[a];
-    const Index kb = m.blocks.ring_pos[c.e0[i]] - ring_offset[b];
-    const double px = m.gp.x[c.corner[i]], py = m.gp.y[c.corner[i]];
-    const Index n = ring_offset[b + 1] - ring_offset[b];
-    Closest best;
-    // Blocks move little per step: the closest feature stays on the current edge or a neighbour.
-    if (n <= 5) {
-      whole_ring(b, n, px, py, best);
-    } else {
-      // Window of edges kb-2 .. kb+2: segments first, then the vertices (the order of the offers does
-      // not change the choice, but an early close segment lets far vertices skip their square root).
-      constexpr Index kWindow = 5;
-      const Vertex* v[kWindow + 1];
-      Index kk[kWindow + 1];
-      kk[0] = wrap(kb - 2, n);
-      for (Index j = 1; j <= kWindow; ++j) kk[j] = kk[j - 1] + 1 == n ? 0 : kk[j - 1] + 1;
-      for (Index j = 0; j <= kWindow; ++j) v[j] = &vertex_at(b, kk[j]);
-      for (Index j = 0; j < kWindow; ++j) consider_segment(*v[j], *v[j + 1], kk[j], px, py, inf, best);
-      for (Index j = 0; j <= kWindow; ++j) consider_vertex(*v[j], kk[j], px, py, inf, best);
-      if (best.kind == Feature::None)  // deep overlap or a jump: search the whole ring
-        whole_ring(b, n, px, py, best);
-    }
+    const Index kb = m.blocks.ring_pos[c.e0[i]] - off;
+    const double px = X[c.corner[i]], py = Y[c.corner[i]];
+    const Index n = ring_offset[b + 1] - off;
+    const Closest best = search_feature_first(
+        n, kb, px, py, d, [&](Index k) -> const Vertex& { return vertex_at(b, k); },
+        [&](Index k, double& x, double& y) {
+          const Index g = ring_gp[off + k];
+          x = X[g];
+          y = Y[g];
+        });
     if (best.kind == Feature::None) continue;  // no region contains the point: keep the last geometry
     const Geometry g = geometry_with(m, a, ka, b, best, vertex);
     c.type[i] = g.type;

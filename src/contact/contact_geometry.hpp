@@ -59,6 +59,15 @@ struct Geometry {
 // block b, whose closest rounded-boundary feature is `c`.
 Geometry contact_geometry(const Model& m, Index a, Index ka, Index b, const Closest& c, double d);
 
+// Closest feature of block b's rounded boundary to the point (px, py) of a contact whose facing edge
+// starts at local ring index kb, with roundings at the current positions (max_dist infinite).
+// closest_feature_first is the search update_contact_geometry does (the current edge's features
+// first, the others only if they could be closer); closest_feature_window is the reference it must
+// reproduce bit for bit (the window of edges kb-2 .. kb+2). Both search the whole ring when it has at
+// most five edges or no window feature has the point in its region. For the tests.
+Closest closest_feature_first(const Model& m, Index b, Index kb, double px, double py, double d);
+Closest closest_feature_window(const Model& m, Index b, Index kb, double px, double py, double d);
+
 // detect_contacts with a given bin (cell) size, m; <= 0 picks the default. A cell size larger than
 // the model gives a single cell, i.e. the brute-force search (used by the tests).
 DetectionReport detect_contacts_with_cell(Model& m, bool initial, double cell_size);

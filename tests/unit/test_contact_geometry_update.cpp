@@ -1,0 +1,226 @@
+// The per-step contact geometry update (update_contact_geometry) searches the contact's current
+// facing edge first and the neighbouring features only when they could be closer. It must give the
+// same result, bit for bit, as the window search it replaced (edges kb-2 .. kb+2, kept as
+// contact::closest_feature_window): same feature, same tie-breaking, same xi, normal and gap. Checked
+// on brick walls and on meshed Voronoi cells whose gridpoints are displaced at random, by up to the
+// remap limit (the motion allowed between re-detections) and, to reach the far features, by up to
+// twelve rounding lengths; and around rounded polygons, where the whole-ring fallback runs.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <cstdio>
+#include <cstring>
+#include <random>
+#include <vector>
+
+#include "archdem/contact_detection.hpp"
+#include "archdem/geometry.hpp"
+#include "archdem/model.hpp"
+#include "archdem/synthetic.hpp"
+#include "contact/contact_geometry.hpp"
+
+using namespace archdem;
+using contact::Closest;
+using contact::Feature;
+
+namespace {
+
+// Bitwise equality of doubles (EXPECT_EQ on doubles is ==, which calls -0.0 and 0.0 equal).
+bool same_bits(double a, double b) { return std::memcmp(&a, &b, sizeof a) == 0; }
+
+// Voronoi cells of a 1 m x 0.6 m rectangle (mean size 0.1 m), meshed at 0.04 m so that the cell
+// edges carry intermediate boundary gridpoints (nearly flat, unrounded ring vertices) as in the
+// Prestwood fill; rounding 5 mm.
+Model voronoi_model(std::uint64_t seed) {
+  VoronoiParams vp;
+  vp.mean_size = 0.1;
+  vp.seed = seed;
+  const std::vector<Polygon> cells = voronoi_tessellation({{0, 0}, {1, 0}, {1, 0.6}, {0, 0.6}}, vp);
+  std::vector<BlockOutline> outlines;
+  for (const Polygon& p : cells) outlines.push_back({p, BlockKind::Generic, 0});
+  Model m;
+  MeshParams mp;
+  mp.zone_size = 0.04;
+  mesh_blocks(outlines, mp, m);
+  m.rounding = 0.005;
+  m.zone_materials.push_back({ZoneLaw::Elastic, 2000.0, 1e9, 0.3});
+  JointMaterial j;
+  j.kn = 1e9;
+  j.ks = 1e9;
+  m.joint_materials.push_back(j);
+  m.interface_joint[static_cast<int>(InterfaceKind::Generic)] = 0;
+  return m;
+}
+
+// What the search found, over all checks: so that the test demonstrably reaches the paths that
+// differ between the two searches.
+struct Tally {
+  long contacts = 0;
+  long off_current_edge = 0;  // the feature is not one of the current edge's three
+  long outside_window = 0;    // beyond edges kb-2 .. kb+2: found by the whole-ring fallback
+};
+
+// For every contact of m: both searches agree bitwise; then update_contact_geometry (the
+// feature-first search with the per-step rounding cache) gives the geometry that the window search
+// and contact_geometry give.
+void check_against_window(Model& m, Tally& tally) {
+  using namespace contact;
+  const Contacts before = m.contacts;
+  const double d = m.rounding;
+  std::vector<Geometry> expect(before.size());
+  std::vector<bool> has(before.size(), false);
+  for (std::size_t i = 0; i < before.size(); ++i) {
+    const Index a = before.block_a[i], b = before.block_b[i];
+    const Index ka = m.blocks.ring_pos[before.corner[i]] - m.blocks.ring_offset[a];
+    const Index kb = m.blocks.ring_pos[before.e0[i]] - m.blocks.ring_offset[b];
+    const double px = m.gp.x[before.corner[i]], py = m.gp.y[before.corner[i]];
+    const Closest w = closest_feature_window(m, b, kb, px, py, d);
+    const Closest f = closest_feature_first(m, b, kb, px, py, d);
+    ++tally.contacts;
+    ASSERT_EQ(static_cast<int>(f.kind), static_cast<int>(w.kind)) << "contact " << i;
+    ASSERT_EQ(f.k, w.k) << "contact " << i;
+    EXPECT_TRUE(same_bits(f.dist, w.dist)) << "contact " << i;
+    EXPECT_TRUE(same_bits(f.gap, w.gap)) << "contact " << i;
+    EXPECT_TRUE(same_bits(f.nx, w.nx)) << "contact " << i;
+    EXPECT_TRUE(same_bits(f.ny, w.ny)) << "contact " << i;
+    EXPECT_TRUE(same_bits(f.cx, w.cx)) << "contact " << i;
+    EXPECT_TRUE(same_bits(f.cy, w.cy)) << "contact " << i;
+    EXPECT_TRUE(same_bits(f.r, w.r)) << "contact " << i;
+    if (w.kind == Feature::None) continue;
+    const Index n = m.blocks.ring_size(b);
+    const bool on_edge = w.kind == Feature::Segment ? w.k == kb : (w.k == kb || w.k == (kb + 1) % n);
+    if (!on_edge) ++tally.off_current_edge;
+    // Ring offset of the feature from kb in -n/2 .. n/2; the window holds -2 .. 2 (segments), -2 .. 3.
+    const Index off = ((w.k - kb) % n + n + n / 2) % n - n / 2;
+    if (n > 5 && (off < -2 || off > (w.kind == Feature::Segment ? 2 : 3))) ++tally.outside_window;
+    expect[i] = contact_geometry(m, a, ka, b, w, d);
+    has[i] = true;
+  }
+  update_contact_geometry(m);
+  const Contacts& after = m.contacts;
+  for (std::size_t i = 0; i < before.size(); ++i) {
+    // No feature: the last geometry is kept.
+    const Geometry g = has[i] ? expect[i]
+                              : contact::Geometry{before.type[i], before.e0[i], before.e1[i], before.xi[i],
+                                                  before.nx[i], before.ny[i], before.gap[i]};
+    EXPECT_EQ(static_cast<int>(after.type[i]), static_cast<int>(g.type)) << "contact " << i;
+    EXPECT_EQ(after.e0[i], g.e0) << "contact " << i;
+    EXPECT_EQ(after.e1[i], g.e1) << "contact " << i;
+    EXPECT_TRUE(same_bits(after.xi[i], g.xi)) << "contact " << i;
+    EXPECT_TRUE(same_bits(after.nx[i], g.nx)) << "contact " << i;
+    EXPECT_TRUE(same_bits(after.ny[i], g.ny)) << "contact " << i;
+    EXPECT_TRUE(same_bits(after.gap[i], g.gap)) << "contact " << i;
+  }
+}
+
+// Displaces every free gridpoint by a random vector of length up to `reach` (uniform in the disc).
+void jiggle(Model& m, double reach, std::mt19937_64& rng) {
+  std::uniform_real_distribution<double> u(-1.0, 1.0);
+  for (std::size_t g = 0; g < m.gp.size(); ++g) {
+    double dx, dy;
+    do {
+      dx = u(rng);
+      dy = u(rng);
+    } while (dx * dx + dy * dy > 1.0);
+    m.gp.x[g] += reach * dx;
+    m.gp.y[g] += reach * dy;
+  }
+}
+
+// From the detected state, sequences of random displacements: each step the update runs from the
+// previous step's facing edges (as in a run between re-detections), and once in a while a large jump.
+void run_sequences(const Model& start, std::uint64_t seed, Tally& tally) {
+  std::mt19937_64 rng(seed);
+  const double d = start.rounding;
+  // Remap limit: re-detection once a block has moved remap_fraction * d (default 0.25); each
+  // gridpoint moving up to that gives relative motions of twice that between two blocks.
+  const double remap = 0.25 * d;
+  for (double jump : {remap, 1.0 * d, 4.0 * d, 12.0 * d}) {
+    Model m = start;
+    for (int step = 0; step < 6; ++step) {
+      jiggle(m, step == 0 ? jump : 0.25 * remap, rng);
+      check_against_window(m, tally);
+      if (::testing::Test::HasFatalFailure()) return;
+    }
+  }
+}
+
+}  // namespace
+
+TEST(ContactGeometryUpdate, FeatureFirstEqualsWindowSearchOnVoronoiCells) {
+  Tally tally;
+  for (std::uint64_t seed : {1u, 2u, 3u}) {
+    Model m = voronoi_model(seed);
+    detect_contacts(m, true);
+    ASSERT_GT(m.contacts.size(), 500u);
+    run_sequences(m, 100 + seed, tally);
+    if (HasFatalFailure()) return;
+  }
+  // The test reaches the cases that matter: features off the current edge (found only by the
+  // neighbour tests). (Features outside the window do not occur here: an unrounded ring vertex's region
+  // is the whole plane, so the window always finds one; the polygon test below reaches them.)
+  EXPECT_GT(tally.off_current_edge, 100);
+  std::printf("contacts checked %ld, feature off the current edge %ld, outside the window %ld\n",
+              tally.contacts, tally.off_current_edge, tally.outside_window);
+}
+
+TEST(ContactGeometryUpdate, FeatureFirstEqualsWindowSearchOnABrickWall) {
+  Tally tally;
+  CaseSpec c = brick_wall_case(6, 5, 4, 2);
+  detect_contacts(c.model, true);
+  ASSERT_GT(c.model.contacts.size(), 100u);
+  run_sequences(c.model, 7, tally);
+  EXPECT_GT(tally.off_current_edge, 10);
+  std::printf("contacts checked %ld, feature off the current edge %ld, outside the window %ld\n",
+              tally.contacts, tally.off_current_edge, tally.outside_window);
+}
+
+TEST(ContactGeometryUpdate, FeatureFirstEqualsWindowSearchAnywhereAroundRoundedPolygons) {
+  // Convex polygons of 6 to 9 sides, every corner rounded (no unrounded vertex, whose region is the
+  // whole plane): points far from the facing edge lie in no region of the window, so the whole-ring
+  // fallback runs. Points anywhere within 3 rounding lengths of the polygon's box, every edge as kb.
+  using namespace contact;
+  std::mt19937_64 rng(11);
+  std::uniform_real_distribution<double> u(0.0, 1.0);
+  long checked = 0, outside_window = 0;
+  for (int trial = 0; trial < 40; ++trial) {
+    const int n = 6 + trial % 4;
+    const double d = 0.01;
+    Model m;
+    m.rounding = d;
+    m.blocks.ring_offset.push_back(0);
+    m.blocks.zone_offset.push_back(0);
+    m.gp.resize(static_cast<std::size_t>(n));
+    for (int k = 0; k < n; ++k) {
+      // Radius 0.1 to 0.12 at jittered angles: convex, sides 5 to 12 cm, corners rounded.
+      const double t = 2.0 * kPi * (k + 0.3 * (u(rng) - 0.5)) / n, r = 0.1 + 0.02 * u(rng);
+      m.gp.x[k] = m.gp.x0[k] = 0.5 + r * std::cos(t);
+      m.gp.y[k] = m.gp.y0[k] = 0.3 + r * std::sin(t);
+      m.gp.gid[k] = k;
+      m.blocks.ring_gp.push_back(k);
+    }
+    m.blocks.gid.push_back(0);
+    m.blocks.kind.push_back(BlockKind::Generic);
+    m.blocks.material.push_back(0);
+    m.blocks.ring_offset.push_back(n);
+    m.blocks.zone_offset.push_back(0);
+    for (int k = 0; k < n; ++k) ASSERT_TRUE(vertex_rounding(m, 0, k, d).rounded);
+    for (int sample = 0; sample < 400; ++sample) {
+      const double px = 0.5 + (0.12 + 3 * d) * (2 * u(rng) - 1), py = 0.3 + (0.12 + 3 * d) * (2 * u(rng) - 1);
+      const Index kb = sample % n;
+      const Closest w = closest_feature_window(m, 0, kb, px, py, d);
+      const Closest f = closest_feature_first(m, 0, kb, px, py, d);
+      ++checked;
+      ASSERT_EQ(static_cast<int>(f.kind), static_cast<int>(w.kind));
+      ASSERT_EQ(f.k, w.k);
+      EXPECT_TRUE(same_bits(f.dist, w.dist));
+      EXPECT_TRUE(same_bits(f.gap, w.gap));
+      EXPECT_TRUE(same_bits(f.nx, w.nx));
+      EXPECT_TRUE(same_bits(f.ny, w.ny));
+      const Index off = ((w.k - kb) % n + n + n / 2) % n - n / 2;
+      if (w.kind != Feature::None && (off < -2 || off > (w.kind == Feature::Segment ? 2 : 3))) ++outside_window;
+    }
+  }
+  EXPECT_GT(outside_window, 100);
+  std::printf("points checked %ld, feature outside the window %ld\n", checked, outside_window);
+}
