@@ -119,67 +119,87 @@ namespace {
 // Rounding of vertex k (0 <= k < ring size) of block b into v; every field is written (v may hold an
 // older rounding: the per-step cache reuses its slots).
 void round_vertex(const Model& m, Index b, Index k, double d, Vertex& v) {
-  const auto& X = m.gp.x;
-  const auto& Y = m.gp.y;
+  // Computed in locals and stored once at the end: v may alias nothing the compiler can prove, so
+  // every store to it would otherwise force reloads of the positions.
+  const double* X = m.gp.x.data();
+  const double* Y = m.gp.y.data();
   const Index off = m.blocks.ring_offset[b], n = m.blocks.ring_offset[b + 1] - off;
   const Index* ring = m.blocks.ring_gp.data() + off;
   const Index gp = ring[k], gprev = ring[k == 0 ? n - 1 : k - 1], gnext = ring[k + 1 == n ? 0 : k + 1];
-  v.n0x = v.n0y = v.n1x = v.n1y = v.t1x = v.t1y = 0.0;
-  v.rounded = false;
-  v.dt = v.cx = v.cy = v.r = 0.0;
-  v.x = X[gp];
-  v.y = Y[gp];
-  const double ax = v.x - X[gprev], ay = v.y - Y[gprev];
-  const double bx = X[gnext] - v.x, by = Y[gnext] - v.y;
-  v.l0 = std::sqrt(ax * ax + ay * ay);
-  v.l1 = std::sqrt(bx * bx + by * by);
+  const double x = X[gp], y = Y[gp];
+  const double ax = x - X[gprev], ay = y - Y[gprev];
+  const double bx = X[gnext] - x, by = Y[gnext] - y;
+  const double l0 = std::sqrt(ax * ax + ay * ay);
+  const double l1 = std::sqrt(bx * bx + by * by);
+  double n0x = 0.0, n0y = 0.0, n1x = 0.0, n1y = 0.0, t1x = 0.0, t1y = 0.0;
   // One division per edge, then products: this runs for every boundary vertex near a contact every
   // step, and a division costs several multiplications.
-  const double inv0 = v.l0 > 0 ? 1.0 / v.l0 : 0.0, inv1 = v.l1 > 0 ? 1.0 / v.l1 : 0.0;
-  if (v.l0 > 0) {
-    v.n0x = ay * inv0;
-    v.n0y = -ax * inv0;
+  if (l0 > 0) {
+    const double inv0 = 1.0 / l0;
+    n0x = ay * inv0;
+    n0y = -ax * inv0;
   }
-  if (v.l1 > 0) {
-    v.t1x = bx * inv1;
-    v.t1y = by * inv1;
-    v.n1x = v.t1y;
-    v.n1y = -v.t1x;
+  if (l1 > 0) {
+    const double inv1 = 1.0 / l1;
+    t1x = bx * inv1;
+    t1y = by * inv1;
+    n1x = t1y;
+    n1y = -t1x;
   }
-  if (!(v.l0 > 0)) {
-    v.n0x = v.n1x;
-    v.n0y = v.n1y;
+  if (!(l0 > 0)) {
+    n0x = n1x;
+    n0y = n1y;
   }
-  if (!(v.l1 > 0)) {
-    v.n1x = v.n0x;
-    v.n1y = v.n0y;
+  if (!(l1 > 0)) {
+    n1x = n0x;
+    n1y = n0y;
   }
-  double sx = v.n0x + v.n1x, sy = v.n0y + v.n1y;
+  const double sx = n0x + n1x, sy = n0y + n1y;
   const double sl = std::sqrt(sx * sx + sy * sy);
+  double nx, ny;
   if (sl > 1e-12) {
     const double inv = 1.0 / sl;
-    v.nx = sx * inv;
-    v.ny = sy * inv;
+    nx = sx * inv;
+    ny = sy * inv;
   } else {  // a spike (edges fold back): no meaningful average
-    v.nx = v.n0x;
-    v.ny = v.n0y;
+    nx = n0x;
+    ny = n0y;
   }
-  if (!(v.l0 > 0) || !(v.l1 > 0)) return;
-  // Turning angle theta = 180 deg - interior angle, in (0, pi) at a convex vertex of a CCW ring:
-  // sin(theta) = t0 x t1, cos(theta) = t0 . t1; theta > eps <=> cos(theta) < cos(eps). No trig calls:
-  // this runs for every contact every step.
-  const double t0x = -v.n0y, t0y = v.n0x, t1x = v.t1x, t1y = v.t1y;
-  const double sin_t = t0x * t1y - t0y * t1x, cos_t = t0x * t1x + t0y * t1y;
-  const double cos_eps = kCosFlatTurn;
-  if (sin_t > 0 && cos_t < cos_eps) {
-    v.rounded = true;
-    v.dt = std::min(d, 0.5 * std::min(v.l0, v.l1));
-    // r = d' tan(alpha/2) with alpha = pi - theta, i.e. d' / tan(theta/2) = d' (1 + cos) / sin.
-    v.r = v.dt * (1.0 + cos_t) / sin_t;
-    // Centre: from the tangent point on the outgoing edge, r inwards.
-    v.cx = v.x + v.dt * t1x - v.r * v.n1x;
-    v.cy = v.y + v.dt * t1y - v.r * v.n1y;
+  bool rounded = false;
+  double dt = 0.0, cx = 0.0, cy = 0.0, r = 0.0;
+  if (l0 > 0 && l1 > 0) {
+    // Turning angle theta = 180 deg - interior angle, in (0, pi) at a convex vertex of a CCW ring:
+    // sin(theta) = t0 x t1, cos(theta) = t0 . t1; theta > eps <=> cos(theta) < cos(eps). No trig
+    // calls: this runs for every contact every step.
+    const double t0x = -n0y, t0y = n0x;
+    const double sin_t = t0x * t1y - t0y * t1x, cos_t = t0x * t1x + t0y * t1y;
+    if (sin_t > 0 && cos_t < kCosFlatTurn) {
+      rounded = true;
+      dt = std::min(d, 0.5 * std::min(l0, l1));
+      // r = d' tan(alpha/2) with alpha = pi - theta, i.e. d' / tan(theta/2) = d' (1 + cos) / sin.
+      r = dt * (1.0 + cos_t) / sin_t;
+      // Centre: from the tangent point on the outgoing edge, r inwards.
+      cx = x + dt * t1x - r * n1x;
+      cy = y + dt * t1y - r * n1y;
+    }
   }
+  v.x = x;
+  v.y = y;
+  v.n0x = n0x;
+  v.n0y = n0y;
+  v.n1x = n1x;
+  v.n1y = n1y;
+  v.nx = nx;
+  v.ny = ny;
+  v.l0 = l0;
+  v.l1 = l1;
+  v.t1x = t1x;
+  v.t1y = t1y;
+  v.rounded = rounded;
+  v.dt = dt;
+  v.cx = cx;
+  v.cy = cy;
+  v.r = r;
 }
 
 }  // namespace
@@ -232,7 +252,8 @@ void consider_edge(const Model& m, Index b, Index k, double px, double py, doubl
 
 namespace {
 
-// Contact geometry with the roundings taken from `vertex(block, local ring index)`.
+// Contact geometry with the roundings taken from `vertex(block, local ring index)`; c.k is reduced
+// (0 <= c.k < ring size of b), as every search leaves it.
 template <class VertexOf>
 Geometry geometry_with(const Model& m, Index a, Index ka, Index b, const Closest& c, VertexOf&& vertex) {
   Geometry g;
@@ -241,12 +262,14 @@ Geometry geometry_with(const Model& m, Index a, Index ka, Index b, const Closest
   g.gap = c.gap;
   const Index corner = ring_at(m, a, ka);
   const double px = m.gp.x[corner], py = m.gp.y[corner];
+  const Index* ring_b = m.blocks.ring_gp.data() + m.blocks.ring_offset[b];
+  const Index n = m.blocks.ring_size(b);
   if (c.kind == Feature::Arc) {
     const Vertex& va = vertex(a, ka);
     if (va.rounded) {
       // Corner-corner: both corners rounded, normal along the line of the arc centres.
       g.type = ContactType::CornerCorner;
-      g.e0 = g.e1 = ring_at(m, b, c.k);
+      g.e0 = g.e1 = ring_b[c.k];
       g.xi = 0.0;
       const double dx = va.cx - c.cx, dy = va.cy - c.cy;
       const double dc = std::sqrt(dx * dx + dy * dy);
@@ -266,13 +289,11 @@ Geometry geometry_with(const Model& m, Index a, Index ka, Index b, const Closest
     const double wx = px - vb.x, wy = py - vb.y;
     const double along_prev = wx * vb.n0x + wy * vb.n0y;
     const double along_next = wx * vb.n1x + wy * vb.n1y;
-    edge = along_next >= along_prev ? c.k : c.k - 1;
+    edge = along_next >= along_prev ? c.k : (c.k == 0 ? n - 1 : c.k - 1);
   }
-  const Index n = m.blocks.ring_size(b);
-  edge = wrap(edge, n);
   g.type = ContactType::CornerEdge;
-  g.e0 = ring_at(m, b, edge);
-  g.e1 = ring_at(m, b, edge + 1);
+  g.e0 = ring_b[edge];
+  g.e1 = ring_b[edge + 1 == n ? 0 : edge + 1];
   const double ex = m.gp.x[g.e1] - m.gp.x[g.e0], ey = m.gp.y[g.e1] - m.gp.y[g.e0];
   const double l2 = ex * ex + ey * ey;
   double xi = l2 > 0 ? ((px - m.gp.x[g.e0]) * ex + (py - m.gp.y[g.e0]) * ey) / l2 : 0.0;
@@ -344,64 +365,117 @@ Closest search_window(Index n, Index kb, double px, double py, VertexAt&& vertex
 // the point's projection within the flat part up to kRegionTol) is at least the distance to the
 // edge's bounding box; an arc at vertex j lies within the triangle (vertex, tangent points), i.e.
 // within d' <= d of the vertex, so its distance is at least |p - vertex| - d; an unrounded vertex's is
-// |p - vertex|. The margins (1e-9 relative and 1e-9 of the coordinate, arc-radius and edge scales)
-// exceed the round-off of both the bound and the candidate's distance (a few ulps, 1e-16 relative) by
-// orders of magnitude, so a skip is certain; they cost nothing measurable in skips.
+// |p - vertex|; both measured in the maximum norm (at most the Euclidean distance), which needs no
+// multiplication. Margins: the bounds are scaled by 1 - 1e-9 and the threshold carries 1e-9 of the
+// coordinates, of 200 d (the arc radius is below 115 d) and, for a flat part, of the 1-norm offsets of
+// its end points; the round-off of a bound and of a candidate's distance is a few ulps of those
+// scales (1e-16 relative), the flat part's region tolerance 1e-12 of its length, so a skipped
+// feature is certainly farther. The margins are far below the gaps between features, so they cost no
+// skips in practice. Rings of up to five edges are searched whole by the reference: the same scheme
+// over the whole ring.
 template <class VertexAt, class PositionAt>
 Closest search_feature_first(Index n, Index kb, double px, double py, double d, VertexAt&& vertex_at,
                              PositionAt&& position_at) {
   const double inf = std::numeric_limits<double>::infinity();
   Closest best;
-  if (n <= 5) {
-    search_whole_ring(n, px, py, vertex_at, best);
+  // The current edge: its flat part and its two end vertices.
+  const Index k0 = wrap(kb, n), k1 = k0 + 1 == n ? 0 : k0 + 1;
+  const Vertex& v0 = vertex_at(k0);
+  const Vertex& v1 = vertex_at(k1);
+  consider_segment(v0, v1, k0, px, py, inf, best);
+  consider_vertex(v0, k0, px, py, inf, best);
+  consider_vertex(v1, k1, px, py, inf, best);
+  // A feature farther than t cannot beat the best of the current edge (nor, a fortiori, a better
+  // best found meanwhile: t is not lowered, which only skips less). Distances in the maximum norm,
+  // which is at most the Euclidean one, so the bounds stay lower bounds and cost no multiplication.
+  const double t = best.dist * (1.0 + 1e-9) + 1e-9 * (std::abs(px) + std::abs(py) + 200.0 * d);
+  const double t_vertex = t + d;
+  // Per vertex: offsets from the point, their maximum norm and their 1-norm (for the margins).
+  struct Offset {
+    double ax, ay, max, sum;
+  };
+  auto offset = [&](double gx, double gy) {
+    const double ax = px - gx, ay = py - gy;
+    const double aax = std::abs(ax), aay = std::abs(ay);
+    return Offset{ax, ay, std::max(aax, aay), aax + aay};
+  };
+  auto vertex_far = [&](const Offset& o) { return o.max * (1.0 - 1e-9) > t_vertex; };
+  auto segment_far = [&](const Offset& o0, const Offset& o1) {  // flat part of the edge o0 -> o1
+    // Maximum-norm distance to the edge's bounding box: px - xmin = max(ax), xmax - px = -min(ax).
+    const double ex = std::max(std::min(o0.ax, o1.ax), -std::max(o0.ax, o1.ax));
+    const double ey = std::max(std::min(o0.ay, o1.ay), -std::max(o0.ay, o1.ay));
+    return std::max(ex, ey) * (1.0 - 1e-9) > t + 1e-9 * (o0.sum + o1.sum);
+  };
+  if (n <= 5) {  // the reference searches the whole ring
+    if (best.kind == Feature::None) {
+      search_whole_ring(n, px, py, vertex_at, best);
+      return best;
+    }
+    Offset o[5];
+    for (Index k = 0; k < n; ++k) {
+      double gx, gy;
+      position_at(k, gx, gy);
+      o[k] = offset(gx, gy);
+    }
+    for (Index k = 0; k < n; ++k) {
+      const Index kn = k + 1 == n ? 0 : k + 1;
+      if (k != k0 && !segment_far(o[k], o[kn])) consider_segment(vertex_at(k), vertex_at(kn), k, px, py, inf, best);
+      if (k != k0 && k != k1 && !vertex_far(o[k])) consider_vertex(vertex_at(k), k, px, py, inf, best);
+    }
     return best;
   }
-  // Ring indices of the window's vertices, offsets -2 .. +3 from kb: kk[j + 2].
+  // The rest of the window: vertices at offsets -2, -1 (kk[0], kk[1]) and +2, +3 (kk[4], kk[5]).
   Index kk[6];
-  kk[2] = wrap(kb, n);
-  kk[1] = kk[2] == 0 ? n - 1 : kk[2] - 1;
+  kk[2] = k0;
+  kk[3] = k1;
+  kk[1] = k0 == 0 ? n - 1 : k0 - 1;
   kk[0] = kk[1] == 0 ? n - 1 : kk[1] - 1;
-  for (int j = 3; j < 6; ++j) kk[j] = kk[j - 1] + 1 == n ? 0 : kk[j - 1] + 1;
-  const Vertex* v[6] = {nullptr, nullptr, nullptr, nullptr, nullptr, nullptr};
+  kk[4] = k1 + 1 == n ? 0 : k1 + 1;
+  kk[5] = kk[4] + 1 == n ? 0 : kk[4] + 1;
+  const Vertex* v[6] = {nullptr, nullptr, &v0, &v1, nullptr, nullptr};
   auto rounding = [&](int j) -> const Vertex& {
     if (!v[j]) v[j] = &vertex_at(kk[j]);
     return *v[j];
   };
-  // The current edge: its flat part and its two end vertices.
-  consider_segment(rounding(2), rounding(3), kk[2], px, py, inf, best);
-  consider_vertex(rounding(2), kk[2], px, py, inf, best);
-  consider_vertex(rounding(3), kk[3], px, py, inf, best);
-
+  if (best.kind == Feature::None) {  // left the current edge's regions: the rest of the window
+    consider_segment(rounding(1), v0, kk[1], px, py, inf, best);
+    consider_segment(v1, rounding(4), kk[3], px, py, inf, best);
+    consider_segment(rounding(0), rounding(1), kk[0], px, py, inf, best);
+    consider_segment(rounding(4), rounding(5), kk[4], px, py, inf, best);
+    for (int j : {1, 4, 0, 5}) consider_vertex(rounding(j), kk[j], px, py, inf, best);
+    if (best.kind == Feature::None) search_whole_ring(n, px, py, vertex_at, best);
+    return best;
+  }
+  // The neighbouring flat parts (one of them usually competes: the corner sits near a vertex of B),
+  // then the rest only past their bounds; positions of kb - 1 and kb + 2 from their roundings.
+  consider_segment(rounding(1), v0, kk[1], px, py, inf, best);
+  consider_segment(v1, rounding(4), kk[3], px, py, inf, best);
   double gx[6], gy[6];
-  for (int j = 0; j < 6; ++j) position_at(kk[j], gx[j], gy[j]);
-  const double scale = 1e-9 * (std::abs(px) + std::abs(py) + 200.0 * d);
-  // Distance threshold beyond which a feature cannot beat `best`; infinite while there is no best.
-  auto threshold = [&]() { return best.dist + 1e-9 * best.dist + scale; };
-  auto segment_far = [&](int j) {  // flat part of the edge from window vertex j to j + 1
-    if (best.kind == Feature::None) return false;
-    const double xmin = std::min(gx[j], gx[j + 1]), xmax = std::max(gx[j], gx[j + 1]);
-    const double ymin = std::min(gy[j], gy[j + 1]), ymax = std::max(gy[j], gy[j + 1]);
-    const double ex = std::max(0.0, std::max(xmin - px, px - xmax));
-    const double ey = std::max(0.0, std::max(ymin - py, py - ymax));
-    const double t = threshold() + 1e-9 * ((xmax - xmin) + (ymax - ymin));
-    return ex * ex + ey * ey > t * t * (1.0 + 1e-8);
+  position_at(kk[0], gx[0], gy[0]);
+  position_at(kk[5], gx[5], gy[5]);
+  gx[1] = v[1]->x;
+  gy[1] = v[1]->y;
+  gx[4] = v[4]->x;
+  gy[4] = v[4]->y;
+  double ax[6], ay[6], sum[6];
+  for (int j : {0, 1, 4, 5}) {
+    ax[j] = px - gx[j];
+    ay[j] = py - gy[j];
+    sum[j] = std::abs(ax[j]) + std::abs(ay[j]);
+  }
+  auto far_vertex = [&](int j) { return std::max(std::abs(ax[j]), std::abs(ay[j])) * (1.0 - 1e-9) > t_vertex; };
+  auto far_segment = [&](int j) {  // flat part of the edge from window vertex j to j + 1
+    // Maximum-norm distance to the edge's bounding box: px - xmin = max(ax), xmax - px = -min(ax).
+    const double ex = std::max(std::min(ax[j], ax[j + 1]), -std::max(ax[j], ax[j + 1]));
+    const double ey = std::max(std::min(ay[j], ay[j + 1]), -std::max(ay[j], ay[j + 1]));
+    return std::max(ex, ey) * (1.0 - 1e-9) > t + 1e-9 * (sum[j] + sum[j + 1]);
   };
-  auto vertex_far = [&](int j) {  // arc or point of window vertex j
-    if (best.kind == Feature::None) return false;
-    const double qx = px - gx[j], qy = py - gy[j];
-    const double t = threshold() + d;
-    return qx * qx + qy * qy > t * t * (1.0 + 1e-8);
-  };
-  // Nearest first (the sooner a close feature is found, the more of the others are skipped).
-  if (!segment_far(1)) consider_segment(rounding(1), rounding(2), kk[1], px, py, inf, best);
-  if (!segment_far(3)) consider_segment(rounding(3), rounding(4), kk[3], px, py, inf, best);
-  if (!vertex_far(1)) consider_vertex(rounding(1), kk[1], px, py, inf, best);
-  if (!vertex_far(4)) consider_vertex(rounding(4), kk[4], px, py, inf, best);
-  if (!segment_far(0)) consider_segment(rounding(0), rounding(1), kk[0], px, py, inf, best);
-  if (!segment_far(4)) consider_segment(rounding(4), rounding(5), kk[4], px, py, inf, best);
-  if (!vertex_far(0)) consider_vertex(rounding(0), kk[0], px, py, inf, best);
-  if (!vertex_far(5)) consider_vertex(rounding(5), kk[5], px, py, inf, best);
-  if (best.kind == Feature::None) search_whole_ring(n, px, py, vertex_at, best);
+  if (!far_vertex(1)) consider_vertex(*v[1], kk[1], px, py, inf, best);
+  if (!far_vertex(4)) consider_vertex(*v[4], kk[4], px, py, inf, best);
+  if (!far_segment(0)) consider_segment(rounding(0), *v[1], kk[0], px, py, inf, best);
+  if (!far_segment(4)) consider_segment(*v[4], rounding(5), kk[4], px, py, inf, best);
+  if (!far_vertex(0)) consider_vertex(rounding(0), kk[0], px, py, inf, best);
+  if (!far_vertex(5)) consider_vertex(rounding(5), kk[5], px, py, inf, best);
   return best;
 }
 

@@ -176,15 +176,16 @@ TEST(ContactGeometryUpdate, FeatureFirstEqualsWindowSearchOnABrickWall) {
 }
 
 TEST(ContactGeometryUpdate, FeatureFirstEqualsWindowSearchAnywhereAroundRoundedPolygons) {
-  // Convex polygons of 6 to 9 sides, every corner rounded (no unrounded vertex, whose region is the
+  // Convex polygons of 4 to 9 sides, every corner rounded (no unrounded vertex, whose region is the
   // whole plane): points far from the facing edge lie in no region of the window, so the whole-ring
-  // fallback runs. Points anywhere within 3 rounding lengths of the polygon's box, every edge as kb.
+  // fallback runs; rings of up to 5 edges are searched whole. Points anywhere within 3 rounding
+  // lengths of the polygon's box, every edge as kb.
   using namespace contact;
   std::mt19937_64 rng(11);
   std::uniform_real_distribution<double> u(0.0, 1.0);
   long checked = 0, outside_window = 0;
-  for (int trial = 0; trial < 40; ++trial) {
-    const int n = 6 + trial % 4;
+  for (int trial = 0; trial < 60; ++trial) {
+    const int n = 4 + trial % 6;
     const double d = 0.01;
     Model m;
     m.rounding = d;
@@ -192,7 +193,7 @@ TEST(ContactGeometryUpdate, FeatureFirstEqualsWindowSearchAnywhereAroundRoundedP
     m.blocks.zone_offset.push_back(0);
     m.gp.resize(static_cast<std::size_t>(n));
     for (int k = 0; k < n; ++k) {
-      // Radius 0.1 to 0.12 at jittered angles: convex, sides 5 to 12 cm, corners rounded.
+      // Radius 0.1 to 0.12 at jittered angles: convex, sides of 5 cm or more, corners rounded.
       const double t = 2.0 * kPi * (k + 0.3 * (u(rng) - 0.5)) / n, r = 0.1 + 0.02 * u(rng);
       m.gp.x[k] = m.gp.x0[k] = 0.5 + r * std::cos(t);
       m.gp.y[k] = m.gp.y0[k] = 0.3 + r * std::sin(t);
