@@ -366,7 +366,8 @@ Closest search_window(Index n, Index kb, double px, double py, VertexAt&& vertex
 // edge's bounding box; an arc at vertex j lies within the triangle (vertex, tangent points), i.e.
 // within d' <= d of the vertex, so its distance is at least |p - vertex| - d; an unrounded vertex's is
 // |p - vertex|; both measured in the maximum norm (at most the Euclidean distance), which needs no
-// multiplication. Margins: the bounds are scaled by 1 - 1e-9 and the threshold carries 1e-9 of the
+// multiplication. Flat part kb - 2 and vertices kb - 2, kb - 1 lie within d of the box of vertices
+// kb - 2, kb - 1: one bound skips all three (likewise kb + 2, kb + 3, flat part kb + 2). Margins: the bounds are scaled by 1 - 1e-9 and the threshold carries 1e-9 of the
 // coordinates, of 200 d (the arc radius is below 115 d) and, for a flat part, of the 1-norm offsets of
 // its end points; the round-off of a bound and of a candidate's distance is a few ulps of those
 // scales (1e-16 relative), the flat part's region tolerance 1e-12 of its length, so a skipped
@@ -464,18 +465,27 @@ Closest search_feature_first(Index n, Index kb, double px, double py, double d, 
     sum[j] = std::abs(ax[j]) + std::abs(ay[j]);
   }
   auto far_vertex = [&](int j) { return std::max(std::abs(ax[j]), std::abs(ay[j])) * (1.0 - 1e-9) > t_vertex; };
-  auto far_segment = [&](int j) {  // flat part of the edge from window vertex j to j + 1
-    // Maximum-norm distance to the edge's bounding box: px - xmin = max(ax), xmax - px = -min(ax).
+  // Whether everything within `extra` of the bounding box of window vertices j, j + 1 is farther than
+  // t: maximum-norm distance to the box (px - xmin = max(ax), xmax - px = -min(ax)) minus extra.
+  auto far_segment_plus = [&](int j, double extra) {
     const double ex = std::max(std::min(ax[j], ax[j + 1]), -std::max(ax[j], ax[j + 1]));
     const double ey = std::max(std::min(ay[j], ay[j + 1]), -std::max(ay[j], ay[j + 1]));
-    return std::max(ex, ey) * (1.0 - 1e-9) > t + 1e-9 * (sum[j] + sum[j + 1]);
+    return std::max(ex, ey) * (1.0 - 1e-9) > t + extra + 1e-9 * (sum[j] + sum[j + 1]);
   };
-  if (!far_vertex(1)) consider_vertex(*v[1], kk[1], px, py, inf, best);
-  if (!far_vertex(4)) consider_vertex(*v[4], kk[4], px, py, inf, best);
-  if (!far_segment(0)) consider_segment(rounding(0), *v[1], kk[0], px, py, inf, best);
-  if (!far_segment(4)) consider_segment(*v[4], rounding(5), kk[4], px, py, inf, best);
-  if (!far_vertex(0)) consider_vertex(rounding(0), kk[0], px, py, inf, best);
-  if (!far_vertex(5)) consider_vertex(rounding(5), kk[5], px, py, inf, best);
+  auto far_segment = [&](int j) { return far_segment_plus(j, 0.0); };  // the flat part j -> j + 1
+  // One bound per side first: the flat part kb - 2 and the arcs or points of vertices kb - 2 and
+  // kb - 1 all lie within d of the bounding box of vertices kb - 2, kb - 1 (likewise kb + 2, kb + 3 on
+  // the other side); only when a side is near are its three features bounded one by one.
+  if (!far_segment_plus(0, d)) {
+    if (!far_vertex(1)) consider_vertex(*v[1], kk[1], px, py, inf, best);
+    if (!far_segment(0)) consider_segment(rounding(0), *v[1], kk[0], px, py, inf, best);
+    if (!far_vertex(0)) consider_vertex(rounding(0), kk[0], px, py, inf, best);
+  }
+  if (!far_segment_plus(4, d)) {
+    if (!far_vertex(4)) consider_vertex(*v[4], kk[4], px, py, inf, best);
+    if (!far_segment(4)) consider_segment(*v[4], rounding(5), kk[4], px, py, inf, best);
+    if (!far_vertex(5)) consider_vertex(rounding(5), kk[5], px, py, inf, best);
+  }
   return best;
 }
 
