@@ -50,6 +50,21 @@ class ExactSum {
     if (a > amax_[q]) amax_[q] = a;
   }
   void agree_scale(Communicator& comm);  // global max -> fixed-point scale (collective)
+  // agree_scale without its collective, for a caller that reduces the maxima together with other
+  // values: global_max[q] is the maximum over ranks of local_max(q).
+  double local_max(int q) const { return amax_[q]; }
+  void scale_from_max(std::span<const double> global_max);
+  // One pass, no max collective: the scale from a bound every rank already holds (e.g. the global
+  // maximum of the same quantity one step earlier), with kBoundHeadroomBits of room for growth. Call
+  // it before the terms; observe every term that is added, so that finish_bounded can tell whether
+  // all of them fitted. Resolution: that of agree_scale for a largest term of 2^kBoundHeadroomBits x bound.
+  static constexpr int kBoundHeadroomBits = 2;
+  void scale_from_bound(std::span<const double> bound);
+  // finish() after scale_from_bound: one integer sum collective, which also counts the ranks on which a
+  // term did not fit. False (out untouched) when one did not, on any rank: the caller then falls back
+  // to agree_scale, adds the terms again and calls finish (a decision on the global set of terms, so
+  // the result stays independent of the partition).
+  bool finish_bounded(Communicator& comm, std::span<double> out);
   // Pass 2: add a term of quantity q (after agree_scale). Inline: it runs per gridpoint per step.
   void add(int q, double term) { acc_[q] += round_half_away(term * scale_[q]); }
   void finish(Communicator& comm, std::span<double> out);  // collective
@@ -66,6 +81,7 @@ class ExactSum {
   double headroom_;
   double amax_[kMax] = {};
   double scale_[kMax] = {};
+  double limit_[kMax] = {};  // scale_from_bound: terms of magnitude >= limit do not fit
   std::int64_t acc_[kMax] = {};
 };
 

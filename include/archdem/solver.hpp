@@ -49,6 +49,9 @@ struct SolverState {
   std::int64_t step = 0, remaps = 0;
   double time = 0, dt = 0, alpha = 0, ratio = 1, ke = 0, peak_load = 0, disp_at_peak = 0;
   double drop_since = -1;  // platen travel at which the load-drop condition began to hold (-1: not now)
+  // Global maxima of the adaptive-damping terms of the last step: the fixed-point scale of the next
+  // step's damping sums (docs/parallel.md, "Reductions per step"). 0: none (the first step re-sums).
+  std::array<double, 2> damping_bound{};
   std::vector<double> gravity_mass, inertial_mass;  // per gridpoint
   std::vector<double> uacc;                                            // per block
   std::vector<History> histories;
@@ -80,6 +83,8 @@ class Solver {
   const std::vector<History>& histories() const { return histories_; }
   const std::array<double, kPhaseCount>& phase_seconds() const { return phase_s_; }
   std::int64_t remaps() const { return remaps_; }
+  // Steps whose damping sums outgrew the last step's bound and were summed again (two more collectives).
+  std::int64_t damping_resums() const { return damping_resums_; }
   // Load on a group (full width, N): minus the sum of the y reactions, positive when pushing down.
   double group_load_y(const std::string& group);
   double group_displacement_y(const std::string& group);  // mean uy of the group, m
@@ -95,7 +100,9 @@ class Solver {
   void compute_ratio_and_alpha(bool measure);
   void update_timestep();
   void record_histories();
-  void check_motion(double max_move, Index gp);
+  // Instability guard: `worst` is the maximum over ranks of instability_measure (end-of-step max).
+  double instability_measure(double max_move, Index gp) const;
+  void check_motion(double max_move, Index gp, double worst);
   void size_gridpoint_arrays();
   // From a mask refreshed whenever the local model changes (size_gridpoint_arrays): the hot loops
   // must not call a std::function per gridpoint.
@@ -115,6 +122,13 @@ class Solver {
   double peak_load_ = 0, disp_at_peak_ = 0, drop_since_ = -1;
   std::vector<History> histories_;
   std::array<double, kPhaseCount> phase_s_{};
+  // Fused reductions (docs/parallel.md, "Reductions per step"): the damping sums' scale from the last
+  // step's maxima; on measure steps the local parts of the ratio (largest unbalanced force, typical
+  // force sum and count) wait for the end of the step, where they join the kinetic energy.
+  std::array<double, 2> damping_bound_{};
+  double fmax_ = 0;
+  std::int64_t damping_resums_ = 0;
+  ExactSum measure_sums_{3};  // typical force, count, kinetic energy
 };
 
 }  // namespace archdem

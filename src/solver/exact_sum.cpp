@@ -13,7 +13,12 @@ ExactSum::ExactSum(int nquantities, double max_terms) : n_(nquantities) {
 
 void ExactSum::agree_scale(Communicator& comm) {
   comm.max(std::span<double>(amax_, n_));
+  scale_from_max(std::span<const double>(amax_, n_));
+}
+
+void ExactSum::scale_from_max(std::span<const double> global_max) {
   for (int q = 0; q < n_; ++q) {
+    amax_[q] = global_max[q];
     if (amax_[q] > 0 && std::isfinite(amax_[q])) {
       int e;
       std::frexp(amax_[q], &e);  // amax < 2^e
@@ -23,6 +28,38 @@ void ExactSum::agree_scale(Communicator& comm) {
     }
     acc_[q] = 0;
   }
+}
+
+void ExactSum::scale_from_bound(std::span<const double> bound) {
+  for (int q = 0; q < n_; ++q) {
+    if (bound[q] > 0 && std::isfinite(bound[q])) {
+      int e;
+      std::frexp(bound[q], &e);  // bound < 2^e
+      limit_[q] = std::ldexp(1.0, e + kBoundHeadroomBits);
+      scale_[q] = headroom_ / limit_[q];  // |term| < limit: |term x scale| < headroom, as in agree_scale
+    } else {
+      limit_[q] = 0.0;  // no usable bound: any nonzero term takes the fallback
+      scale_[q] = 0.0;
+    }
+    acc_[q] = 0;
+  }
+}
+
+bool ExactSum::finish_bounded(Communicator& comm, std::span<double> out) {
+  std::int64_t buf[kMax + 1];
+  bool misfit = false;
+  for (int q = 0; q < n_; ++q) {
+    buf[q] = acc_[q];
+    misfit = misfit || (amax_[q] > 0 && !(amax_[q] < limit_[q]));
+  }
+  buf[n_] = misfit ? 1 : 0;
+  comm.sum(std::span<std::int64_t>(buf, n_ + 1));
+  if (buf[n_] != 0) return false;
+  for (int q = 0; q < n_; ++q) {
+    acc_[q] = buf[q];
+    out[q] = scale_[q] > 0 ? static_cast<double>(acc_[q]) / scale_[q] : 0.0;
+  }
+  return true;
 }
 
 void ExactSum::finish(Communicator& comm, std::span<double> out) {

@@ -75,6 +75,7 @@ Solver::Solver(CaseSpec& c, Communicator& comm, SolverHooks hooks, const SolverS
   peak_load_ = st.peak_load;
   disp_at_peak_ = st.disp_at_peak;
   drop_since_ = st.drop_since;
+  damping_bound_ = st.damping_bound;
   histories_ = st.histories;
   if (hooks_.after_detect) hooks_.after_detect(m_);
 }
@@ -91,6 +92,7 @@ SolverState Solver::state() const {
   st.peak_load = peak_load_;
   st.disp_at_peak = disp_at_peak_;
   st.drop_since = drop_since_;
+  st.damping_bound = damping_bound_;
   st.gravity_mass = gravity_mass_;
   st.inertial_mass = inertial_mass_;
   st.uacc = uacc_;
@@ -177,17 +179,24 @@ void Solver::update_timestep() {
   dt_ = dt;
 }
 
-void Solver::check_motion(double max_move, Index gp) {
+// How far over its limit the worst owned gridpoint moved: -inf when none did, +inf for a non-finite move.
+double Solver::instability_measure(double max_move, Index gp) const {
   const bool bad = gp >= 0 && !(max_move <= unstable_move_[gp]);
-  if (!comm_.any(bad)) return;
+  if (!bad) return -std::numeric_limits<double>::infinity();
+  return std::isfinite(max_move) ? max_move / unstable_move_[gp] : std::numeric_limits<double>::infinity();
+}
+
+// `worst` is the maximum over ranks of instability_measure, taken in the end-of-step max: the common
+// case (no instability) costs no collective of its own.
+void Solver::check_motion(double max_move, Index gp, double worst) {
+  const double inf = std::numeric_limits<double>::infinity();
+  if (!(worst > -inf)) return;
   // Every rank reports the same gridpoint: the worst offender (largest move over its limit, then the
   // highest rank), its details passed by max-reductions (-inf elsewhere).
-  const double inf = std::numeric_limits<double>::infinity();
-  double worst = bad ? (std::isfinite(max_move) ? max_move / unstable_move_[gp] : inf) : -inf;
-  comm_.max(std::span<double>(&worst, 1));
-  double who = (bad && (std::isfinite(max_move) ? max_move / unstable_move_[gp] : inf) == worst) ? comm_.rank() : -1;
+  const double mine_worst = instability_measure(max_move, gp);
+  double who = mine_worst > -inf && mine_worst == worst ? comm_.rank() : -1;
   comm_.max(std::span<double>(&who, 1));
-  const bool mine = bad && who == comm_.rank();
+  const bool mine = who == comm_.rank();
   double info[4] = {mine ? static_cast<double>(m_.gp.gid[gp]) : -inf,
                     mine ? static_cast<double>(m_.blocks.gid[m_.gp.block[gp]]) : -inf,
                     mine ? max_move : -inf, mine ? unstable_move_[gp] : -inf};
@@ -252,20 +261,6 @@ void Solver::step(bool measure) {
       }
     }
   }
-  check_motion(st.max_step_move, st.max_step_move_gp);
-  ke_ = st.ke;
-  if (hooks_.owns_gridpoint && measure) {
-    ExactSum ke(1);
-    auto term = [&](std::size_t i) { return 0.5 * inertial_mass_[i] * (p.vx[i] * p.vx[i] + p.vy[i] * p.vy[i]); };
-    for (std::size_t i = 0; i < n; ++i)
-      if (owned(i)) ke.observe(0, term(i));
-    ke.agree_scale(comm_);
-    for (std::size_t i = 0; i < n; ++i)
-      if (owned(i)) ke.add(0, term(i));
-    ke.finish(comm_, std::span<double>(&ke_, 1));
-  }
-  ++step_;
-  time_ += dt_;
   // Remap trigger (eq 6): accumulated largest corner motion per block.
   bool remap = false;
   const double limit = c_.params.remap_fraction * m_.rounding;
@@ -278,8 +273,46 @@ void Solver::step(bool measure) {
     uacc_[b] += mx * dt_;
     remap = remap || uacc_[b] > limit;
   }
-  double flag = remap ? 1.0 : 0.0;
-  comm_.max(std::span<double>(&flag, 1));
+  ke_ = st.ke;
+  const bool exact_ke = hooks_.owns_gridpoint && measure;
+  auto ke_term = [&](std::size_t i) { return 0.5 * inertial_mass_[i] * (p.vx[i] * p.vx[i] + p.vy[i] * p.vy[i]); };
+  double flag;
+  {
+    // The end-of-step max, the one collective of this part of the step: instability, remap flag, the
+    // damping terms' maxima (next step's bound), and on measure steps the ratio's and kinetic energy's
+    // maxima (docs/parallel.md, "Reductions per step").
+    PhaseTimer t{phase_s_[kPhaseReduce]};
+    if (exact_ke)
+      for (std::size_t i = 0; i < n; ++i)
+        if (owned(i)) measure_sums_.observe(2, ke_term(i));
+    double mx[8] = {instability_measure(st.max_step_move, st.max_step_move_gp), remap ? 1.0 : 0.0,
+                    damping_bound_[0], damping_bound_[1], fmax_, measure_sums_.local_max(0),
+                    measure_sums_.local_max(1), measure_sums_.local_max(2)};
+    comm_.max(std::span<double>(mx, measure ? 8 : 4));
+    check_motion(st.max_step_move, st.max_step_move_gp, mx[0]);
+    flag = mx[1];
+    damping_bound_ = {mx[2], mx[3]};
+    if (measure) {
+      // Pass 2 of the ratio and kinetic-energy sums (forces and fmag_ are as before integration).
+      measure_sums_.scale_from_max(std::span<const double>(mx + 5, 3));
+      for (std::size_t i = 0; i < n; ++i) {
+        if (!owned(i)) continue;
+        if (p.fix[i] != kFixXY) {
+          measure_sums_.add(0, fmag_[i]);
+          measure_sums_.add(1, 1.0);
+        }
+        if (exact_ke) measure_sums_.add(2, ke_term(i));
+      }
+      double out[3];
+      measure_sums_.finish(comm_, out);
+      const double typical = out[1] > 0 ? out[0] / out[1] : 0.0;
+      ratio_ = typical > 0 ? mx[4] / typical : 0.0;
+      if (exact_ke) ke_ = out[2];
+      if (!std::isfinite(ratio_)) throw RunError("unbalanced-force ratio is not finite at step " + std::to_string(step_));
+    }
+  }
+  ++step_;
+  time_ += dt_;
   if (flag > 0) {
     PhaseTimer t{phase_s_[kPhaseDetect]};
     if (hooks_.before_detect) {
@@ -298,76 +331,78 @@ void Solver::compute_ratio_and_alpha(bool measure) {
   const Gridpoints& p = m_.gp;
   const std::size_t n = p.size();
   const bool adaptive = c_.params.damping == DampingKind::Adaptive;
-  if (!adaptive) alpha_ = 0.0;
-  if (!adaptive && !measure) return;
-  // One ExactSum for everything this step needs (one max and one sum collective), each term evaluated
-  // once: quantities 0, 1 are the damping sums, 2, 3 the typical-force sum and its count.
-  //  - Adaptive mass-proportional damping, Cundall's servo ("auto" damping of UDEC): alpha is adjusted
-  //    every step so that the power absorbed by damping, P = sum alpha m v^2, stays at a fixed share of
-  //    the rate of change of kinetic energy, E' = sum |v . F - alpha m v^2| (per degree of freedom,
-  //    from eq 7), over free dofs. In steady motion (a platen driven at constant velocity) E' -> 0 and
-  //    alpha falls, so damping does not resist the loading itself (docs/theory.md, "Damping").
-  //  - Unbalanced-force ratio (measure): largest nodal unbalanced force over the mean typical nodal
-  //    force, the typical force at a gridpoint being the sum of the magnitudes of all forces on it.
-  ExactSum sums(4);
-  double fmax = 0;
+  if (!adaptive) {
+    alpha_ = 0.0;
+    damping_bound_ = {0.0, 0.0};
+  }
+  if (measure) {
+    // Unbalanced-force ratio: largest nodal unbalanced force over the mean typical nodal force, the
+    // typical force at a gridpoint being the sum of the magnitudes of all forces on it. Here pass 1
+    // (local maxima); the sums are finished at the end of the step, with the kinetic energy.
+    measure_sums_ = ExactSum(3);
+    fmax_ = 0;
+    for (std::size_t i = 0; i < n; ++i) {
+      const std::uint8_t fix = p.fix[i];
+      if (!owned(i) || fix == kFixXY) continue;
+      const double fx = (fix & kFixX) ? 0.0 : p.fx[i];
+      const double fy = (fix & kFixY) ? 0.0 : p.fy[i];
+      fmax_ = std::max(fmax_, std::hypot(fx, fy));
+      measure_sums_.observe(0, fmag_[i]);
+      measure_sums_.observe(1, 1.0);
+    }
+  }
+  if (!adaptive) return;
+  // Adaptive mass-proportional damping, Cundall's servo ("auto" damping of UDEC): alpha is adjusted
+  // every step so that the power absorbed by damping, P = sum alpha m v^2, stays at a fixed share of
+  // the rate of change of kinetic energy, E' = sum |v . F - alpha m v^2| (per degree of freedom, from
+  // eq 7), over free dofs. In steady motion (a platen driven at constant velocity) E' -> 0 and alpha
+  // falls, so damping does not resist the loading itself (docs/theory.md, "Damping").
+  // One pass and one integer-sum collective: the fixed-point scale comes from the last step's global
+  // maxima (damping_bound_, from the end-of-step max); when a term outgrew it, a re-sum at a fresh
+  // scale (docs/parallel.md, "Reductions per step"). Each term is evaluated once.
+  ExactSum sums(2);
+  sums.scale_from_bound(damping_bound_);
   double* ta = term_a_.data();
   double* tb = term_b_.data();
   for (std::size_t i = 0; i < n; ++i) {
     if (!owned(i)) continue;
     const std::uint8_t fix = p.fix[i];
-    if (adaptive) {
-      double num = 0, den = 0;  // damping power, |rate of change of kinetic energy|
-      const double mi = inertial_mass_[i];
-      if (!(fix & kFixX)) {
-        const double d = alpha_ * mi * p.vx[i] * p.vx[i];
-        num += d;
-        den += std::abs(p.vx[i] * p.fx[i] - d);
-      }
-      if (!(fix & kFixY)) {
-        const double d = alpha_ * mi * p.vy[i] * p.vy[i];
-        num += d;
-        den += std::abs(p.vy[i] * p.fy[i] - d);
-      }
-      ta[i] = num;
-      tb[i] = den;
-      sums.observe(0, num);
-      sums.observe(1, den);
+    double num = 0, den = 0;  // damping power, |rate of change of kinetic energy|
+    const double mi = inertial_mass_[i];
+    if (!(fix & kFixX)) {
+      const double d = alpha_ * mi * p.vx[i] * p.vx[i];
+      num += d;
+      den += std::abs(p.vx[i] * p.fx[i] - d);
     }
-    if (measure && fix != kFixXY) {
-      const double fx = (fix & kFixX) ? 0.0 : p.fx[i];
-      const double fy = (fix & kFixY) ? 0.0 : p.fy[i];
-      fmax = std::max(fmax, std::hypot(fx, fy));
-      sums.observe(2, fmag_[i]);
-      sums.observe(3, 1.0);
+    if (!(fix & kFixY)) {
+      const double d = alpha_ * mi * p.vy[i] * p.vy[i];
+      num += d;
+      den += std::abs(p.vy[i] * p.fy[i] - d);
     }
+    ta[i] = num;
+    tb[i] = den;
+    sums.observe(0, num);
+    sums.observe(1, den);
+    sums.add(0, num);
+    sums.add(1, den);
   }
-  sums.agree_scale(comm_);
-  for (std::size_t i = 0; i < n; ++i) {
-    if (!owned(i)) continue;
-    if (adaptive) {
+  double out[2];
+  if (!sums.finish_bounded(comm_, out)) {
+    ++damping_resums_;
+    sums.agree_scale(comm_);
+    for (std::size_t i = 0; i < n; ++i) {
+      if (!owned(i)) continue;
       sums.add(0, ta[i]);
       sums.add(1, tb[i]);
     }
-    if (measure && p.fix[i] != kFixXY) {
-      sums.add(2, fmag_[i]);
-      sums.add(3, 1.0);
-    }
+    sums.finish(comm_, out);
   }
-  double out[4];
-  sums.finish(comm_, out);
-  if (adaptive) {
-    const double alpha_min = kAutoDampingFloor / dt_, alpha_max = 1.9 / dt_;
-    if (alpha_ < alpha_min) alpha_ = alpha_min;
-    if (out[0] > kAutoDampingShare * out[1]) alpha_ /= kAutoDampingGain;
-    else alpha_ *= kAutoDampingGain;
-    alpha_ = std::clamp(alpha_, alpha_min, alpha_max);
-  }
-  if (!measure) return;
-  comm_.max(std::span<double>(&fmax, 1));
-  const double typical = out[3] > 0 ? out[2] / out[3] : 0.0;
-  ratio_ = typical > 0 ? fmax / typical : 0.0;
-  if (!std::isfinite(ratio_)) throw RunError("unbalanced-force ratio is not finite at step " + std::to_string(step_));
+  damping_bound_ = {sums.local_max(0), sums.local_max(1)};  // global in the end-of-step max
+  const double alpha_min = kAutoDampingFloor / dt_, alpha_max = 1.9 / dt_;
+  if (alpha_ < alpha_min) alpha_ = alpha_min;
+  if (out[0] > kAutoDampingShare * out[1]) alpha_ /= kAutoDampingGain;
+  else alpha_ *= kAutoDampingGain;
+  alpha_ = std::clamp(alpha_, alpha_min, alpha_max);
 }
 
 double Solver::group_load_y(const std::string& name) {
