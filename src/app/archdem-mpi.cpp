@@ -462,6 +462,7 @@ int main(int argc, char** argv) {
     }
     sum.remaps = s.remaps();
     sum.rebuilds = d.rebuilds();
+    sum.damping_resums = s.damping_resums();
     for (int p = 0; p < kPhaseCount; ++p) sum.phase_seconds.emplace_back(phase_name(p), s.phase_seconds()[p]);
     if (root) write_xdmf(outdir + "/results.xdmf", "results.h5", d.global_gridpoints(), d.global_zones(), groups, times);
     by_interface = counts;

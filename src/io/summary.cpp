@@ -78,6 +78,7 @@ std::string summary_json(const RunSummary& s) {
   o << "  \"contacts\": " << s.contacts << ",\n";
   o << "  \"remaps\": " << s.remaps << ",\n";
   o << "  \"rebuilds\": " << s.rebuilds << ",\n";
+  o << "  \"damping_resums\": " << s.damping_resums << ",\n";
   o << "  \"partition\": {\"edge_cut\": " << s.edge_cut << ", \"load_imbalance\": " << number(s.imbalance) << "},\n";
   o << "  \"phase_seconds\": {";
   for (std::size_t k = 0; k < s.phase_seconds.size(); ++k)

@@ -45,6 +45,7 @@ struct RunSummary {
   std::int64_t gridpoints = 0, zones = 0, contacts = 0;
   // Parallel run facts.
   std::int64_t remaps = 0, rebuilds = 0, edge_cut = 0;
+  std::int64_t damping_resums = 0;  // Solver::damping_resums
   double imbalance = 1;
   std::vector<std::pair<std::string, double>> phase_seconds;  // rank 0's timers
   std::string status = "ok";  // "ok", or what went wrong
