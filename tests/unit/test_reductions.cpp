@@ -4,12 +4,14 @@
 
 #include <algorithm>
 #include <cmath>
+#include <filesystem>
 #include <random>
 #include <vector>
 
 #include "archdem/communicator.hpp"
 #include "archdem/solver.hpp"
 #include "archdem/synthetic.hpp"
+#include "io/checkpoint.hpp"
 
 using namespace archdem;
 
@@ -121,4 +123,23 @@ TEST(Reductions, CollectivesPerStep) {
   // The comparison above must have run on most steps: re-sums are rare (growth beyond 4x in one step).
   EXPECT_GT(ordinary, 300);
   EXPECT_GT(measured, 30);
+}
+
+// The damping sums' bound is part of the state a restart needs to continue with the same bits: it
+// survives the checkpoint, and the solver's state carries the global maxima of the last step.
+TEST(Reductions, DampingBoundSurvivesCheckpoint) {
+  CaseSpec c = brick_wall_case(2, 2, 2, 2);
+  SerialCommunicator comm;
+  Solver solver(c, comm);
+  for (int k = 0; k < 20; ++k) solver.step(false);
+  Checkpoint ck;
+  checkpoint_from_model(c.model, ck);
+  ck.solver = solver.state();
+  ASSERT_GT(ck.solver.damping_bound[0], 0.0);  // the servo ran: the gridpoints move under gravity
+  ASSERT_GT(ck.solver.damping_bound[1], 0.0);
+  const std::string path = (std::filesystem::temp_directory_path() / "archdem_test_damping_bound.h5").string();
+  write_checkpoint(ck, path);
+  const Checkpoint back = read_checkpoint(path);
+  std::filesystem::remove(path);
+  EXPECT_EQ(back.solver.damping_bound, ck.solver.damping_bound);
 }
