@@ -1,6 +1,10 @@
 #include "parallel/loading_monitor.hpp"
 
 #include <algorithm>
+#include <array>
+#include <map>
+#include <stdexcept>
+#include <string>
 #include <cmath>
 #include <limits>
 #include <numeric>
@@ -16,6 +20,9 @@ bool ring_side(BlockKind k) { return k == BlockKind::Abutment || k == BlockKind:
 bool fill_kind(BlockKind k) { return k == BlockKind::Fill || k == BlockKind::Cell; }
 constexpr std::uint8_t kContactDamage = kContactTension | kContactSlipPast;
 constexpr std::uint8_t kZoneDamage = kZoneShearPast | kZoneTensionPast;
+// Marks the peak snapshot of save() as face records (kFaceRecordSize doubles): gids are never negative,
+// so a checkpoint written with the former ring-contact records (a gid at this place) is recognised.
+constexpr double kSnapshotTag = -static_cast<double>(kFaceRecordSize);
 }  // namespace
 
 ContactRegion contact_region(BlockKind a, BlockKind b) {
@@ -27,50 +34,63 @@ ContactRegion contact_region(BlockKind a, BlockKind b) {
   return ContactRegion::Interface;
 }
 
-std::vector<double> pack_ring_contacts(const Model& m, std::span<const Index> contacts) {
+std::vector<double> pack_joint_faces(const Model& m, std::span<const RingJoint> joints,
+                                     std::span<const Index> gridpoints, std::span<const Index> contacts) {
+  std::vector<GlobalId> faces;  // gids of the face gridpoints, sorted
+  for (const RingJoint& j : joints) {
+    faces.insert(faces.end(), j.face_lo.begin(), j.face_lo.end());
+    faces.insert(faces.end(), j.face_hi.begin(), j.face_hi.end());
+  }
+  std::sort(faces.begin(), faces.end());
+  auto is_face = [&](GlobalId g) { return std::binary_search(faces.begin(), faces.end(), g); };
   std::vector<double> out;
+  for (Index g : gridpoints)
+    if (is_face(m.gp.gid[g])) out.insert(out.end(), {static_cast<double>(m.gp.gid[g]), -1.0, m.gp.x[g], m.gp.y[g]});
   const Contacts& c = m.contacts;
   for (Index i : contacts) {
     if (contact_region(m.blocks.kind[c.block_a[i]], m.blocks.kind[c.block_b[i]]) != ContactRegion::Ring) continue;
-    const Index g = c.corner[i];
-    out.insert(out.end(), {static_cast<double>(m.gp.gid[g]), static_cast<double>(m.blocks.gid[c.block_a[i]]),
-                           static_cast<double>(m.blocks.gid[c.block_b[i]]), m.gp.x[g], m.gp.y[g], c.length[i], c.gap[i],
-                           c.gap_ref[i], c.fn[i]});
+    const GlobalId g = m.gp.gid[c.corner[i]];
+    if (is_face(g)) out.insert(out.end(), {static_cast<double>(g), static_cast<double>(m.blocks.gid[c.block_b[i]]), c.fn[i], 0.0});
   }
   return out;
 }
 
-std::vector<Hinge> hinges_from_ring_records(std::span<const double> records, std::span<const BlockKind> kinds) {
-  const std::size_t n = records.size() / kRingRecordSize;
-  // Key order (corner gid, block B gid): find_hinges sums over contacts in list order, so a fixed
-  // order makes its answer independent of which rank sent which record.
-  std::vector<std::size_t> order(n);
-  std::iota(order.begin(), order.end(), 0);
-  auto rec = [&](std::size_t k, int f) { return records[k * kRingRecordSize + f]; };
-  std::sort(order.begin(), order.end(), [&](std::size_t p, std::size_t q) {
-    return std::make_pair(rec(p, 0), rec(p, 2)) < std::make_pair(rec(q, 0), rec(q, 2));
-  });
-  // A compact model: the record corners as gridpoints, the whole block list (ring_joints needs the
-  // kinds and the voussoir order only).
-  Model cm;
-  cm.blocks.kind.assign(kinds.begin(), kinds.end());
-  cm.gp.resize(n);
-  cm.contacts.resize(n);
-  for (std::size_t j = 0; j < n; ++j) {
-    const std::size_t k = order[j];
-    cm.gp.gid[j] = static_cast<GlobalId>(rec(k, 0));
-    cm.gp.x[j] = rec(k, 3);
-    cm.gp.y[j] = rec(k, 4);
-    Contacts& c = cm.contacts;
-    c.corner[j] = static_cast<Index>(j);
-    c.block_a[j] = static_cast<Index>(rec(k, 1));
-    c.block_b[j] = static_cast<Index>(rec(k, 2));
-    c.length[j] = rec(k, 5);
-    c.gap[j] = rec(k, 6);
-    c.gap_ref[j] = rec(k, 7);
-    c.fn[j] = rec(k, 8);
+std::vector<Hinge> hinges_from_face_records(std::span<const double> records, std::span<const RingJoint> joints) {
+  // By key, so the order of the records (which rank sent what) does not matter: each value is looked
+  // up, never summed across records.
+  std::map<GlobalId, std::array<double, 2>> position;
+  std::map<std::pair<GlobalId, GlobalId>, double> fn;  // (corner gid, block B gid) -> fn
+  for (std::size_t k = 0; k + kFaceRecordSize <= records.size(); k += kFaceRecordSize) {
+    const auto g = static_cast<GlobalId>(records[k]);
+    const double other = records[k + 1];
+    if (other < 0) position[g] = {records[k + 2], records[k + 3]};
+    else fn[{g, static_cast<GlobalId>(other)}] = records[k + 2];
   }
-  return find_hinges(cm);
+  std::vector<JointFaceState> faces;
+  for (const RingJoint& j : joints)
+    for (std::size_t i = 0; i < j.face_lo.size(); ++i) {
+      const GlobalId a = j.face_lo[i], b = j.face_hi[i];
+      const auto pa = position.find(a), pb = position.find(b);
+      if (pa == position.end() || pb == position.end())
+        throw std::logic_error("hinges: no position record of ring-joint face gridpoint " +
+                               std::to_string(pa == position.end() ? a : b));
+      JointFaceState f{pa->second[0], pa->second[1], pb->second[0], pb->second[1], -1};
+      // The pair's contacts: corner a against block hi, corner b against block lo (twins merged).
+      for (const auto& key : {std::make_pair(a, static_cast<GlobalId>(j.block_hi)),
+                             std::make_pair(b, static_cast<GlobalId>(j.block_lo))}) {
+        const auto it = fn.find(key);
+        if (it != fn.end()) f.compression = std::max(f.compression, it->second > 0 ? 1 : 0);
+      }
+      faces.push_back(f);
+    }
+  return find_hinges(joints, faces);
+}
+
+LoadingMonitor::LoadingMonitor(Decomposition& d, MpiCommunicator& comm)
+    : d_(d), comm_(comm), joints_(ring_joints(d.global().model)) {}
+
+std::vector<double> LoadingMonitor::face_records() {
+  return pack_joint_faces(d_.local().model, joints_, d_.reported_gridpoints(), d_.reported_contacts());
 }
 
 void LoadingMonitor::damage_counts(std::int64_t out[2]) {
@@ -105,7 +125,7 @@ void LoadingMonitor::at_check(Solver& s, const StageSpec& st) {
   const double f = s.group_load_y(st.load_group);
   if (f > peak_) {
     peak_ = f;
-    peak_records_ = pack_ring_contacts(d_.local().model, d_.reported_contacts());
+    peak_records_ = face_records();
   }
   if (first_damage_ && first_fill_) return;
   std::int64_t n[2];
@@ -115,27 +135,30 @@ void LoadingMonitor::at_check(Solver& s, const StageSpec& st) {
 }
 
 std::vector<Hinge> LoadingMonitor::hinges_now() {
-  const auto mine = pack_ring_contacts(d_.local().model, d_.reported_contacts());
+  const auto mine = face_records();
   const auto all = comm_.allgatherv(std::span<const double>(mine));
-  return hinges_from_ring_records(all, d_.global().model.blocks.kind);
+  return hinges_from_face_records(all, joints_);
 }
 
 std::vector<Hinge> LoadingMonitor::hinges_at_peak() {
   const auto all = comm_.allgatherv(std::span<const double>(peak_records_));
-  return hinges_from_ring_records(all, d_.global().model.blocks.kind);
+  // Before any loading check there is no snapshot: no hinges at the peak.
+  if (all.empty()) return {};
+  return hinges_from_face_records(all, joints_);
 }
 
 std::vector<double> LoadingMonitor::save() {
   const double none = std::numeric_limits<double>::quiet_NaN();
   std::vector<double> v{static_cast<double>(base_ring_), static_cast<double>(base_fill_),
-                        first_damage_ ? *first_damage_ : none, first_fill_ ? *first_fill_ : none, peak_};
+                        first_damage_ ? *first_damage_ : none, first_fill_ ? *first_fill_ : none, peak_,
+                        kSnapshotTag};
   const auto all = comm_.allgatherv(std::span<const double>(peak_records_));
   v.insert(v.end(), all.begin(), all.end());
   return v;
 }
 
 void LoadingMonitor::restore(const std::vector<double>& v) {
-  if (v.size() < 5 || (v.size() - 5) % kRingRecordSize != 0) return;
+  if (v.size() < 5) return;
   base_ring_ = static_cast<std::int64_t>(v[0]);
   base_fill_ = static_cast<std::int64_t>(v[1]);
   first_damage_.reset();
@@ -143,9 +166,11 @@ void LoadingMonitor::restore(const std::vector<double>& v) {
   if (std::isfinite(v[2])) first_damage_ = v[2];
   if (std::isfinite(v[3])) first_fill_ = v[3];
   peak_ = v[4];
-  // The snapshot is whole on every rank; rank 0 alone keeps it so the final gather has it once.
+  // The snapshot is whole on every rank; rank 0 alone keeps it so the final gather has it once. A
+  // checkpoint from before the face records (ring-contact records, no tag) has no usable snapshot.
   peak_records_.clear();
-  if (comm_.rank() == 0) peak_records_.assign(v.begin() + 5, v.end());
+  const bool tagged = v.size() >= 6 && v[5] == kSnapshotTag && (v.size() - 6) % kFaceRecordSize == 0;
+  if (tagged && comm_.rank() == 0) peak_records_.assign(v.begin() + 6, v.end());
 }
 
 }  // namespace archdem

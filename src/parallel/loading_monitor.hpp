@@ -1,8 +1,8 @@
 #pragma once
 // What a loading test reports besides the load curve (docs/validation.md, "Definitions"): the hinges
 // of the ring at the end and at the peak load, the first-damage loads, and contact failure counts by
-// region. Evaluated on the ring-joint contacts gathered from all ranks in global key order, so the
-// answers do not depend on the number of ranks.
+// region. Hinges are evaluated on the current positions of the ring-joint face gridpoints (and the
+// contacts at them) gathered from all ranks by gid, so the answers do not depend on the number of ranks.
 #include <cstdint>
 #include <optional>
 #include <span>
@@ -25,18 +25,22 @@ enum class ContactRegion : std::uint8_t {
 };
 ContactRegion contact_region(BlockKind a, BlockKind b);
 
-// Ring-joint contact records: corner gid, block A gid, block B gid, x, y, length, gap, gap_ref, fn
-// (kRingRecordSize doubles each) of the contacts `contacts` (local indices) of `m` in a ring region.
-constexpr std::size_t kRingRecordSize = 9;
-std::vector<double> pack_ring_contacts(const Model& m, std::span<const Index> contacts);
-// Hinges (find_hinges) of the ring described by the records of all ranks, in any order: they are
-// sorted into key order first. `kinds`: block kinds of the whole model by block gid.
-std::vector<Hinge> hinges_from_ring_records(std::span<const double> records, std::span<const BlockKind> kinds);
+// Ring-joint face records (kFaceRecordSize doubles each), what a rank knows of the faces of the
+// ring joints `joints` (ring_joints of the global model, gid == index):
+//   {gridpoint gid, -1, x, y}       the current position of a face gridpoint among `gridpoints`;
+//   {corner gid, block B gid, fn, 0} a contact among `contacts` whose corner is a face gridpoint.
+// `gridpoints`, `contacts`: local indices into `m` (each reported by one rank only).
+constexpr std::size_t kFaceRecordSize = 4;
+std::vector<double> pack_joint_faces(const Model& m, std::span<const RingJoint> joints,
+                                     std::span<const Index> gridpoints, std::span<const Index> contacts);
+// Hinges (find_hinges) of the ring from the records of all ranks, in any order: every face gridpoint
+// must have its position record. The answer does not depend on the order or on the rank count.
+std::vector<Hinge> hinges_from_face_records(std::span<const double> records, std::span<const RingJoint> joints);
 
 // Tracks a decomposed run's loading stages (collective calls, every rank the same sequence).
 class LoadingMonitor {
  public:
-  LoadingMonitor(Decomposition& d, MpiCommunicator& comm) : d_(d), comm_(comm) {}
+  LoadingMonitor(Decomposition& d, MpiCommunicator& comm);
 
   // Before a loading stage starts (not on resume): baselines of the damage counts, peak reset.
   void start_loading_stage();
@@ -61,7 +65,9 @@ class LoadingMonitor {
   std::int64_t base_ring_ = 0, base_fill_ = 0;
   std::optional<double> first_damage_, first_fill_;
   double peak_ = 0;
-  std::vector<double> peak_records_;  // this rank's share of the ring contacts at the peak
+  std::vector<double> face_records();  // this rank's face records of the current state
+  std::vector<RingJoint> joints_;      // ring joints of the whole case (from the reference geometry)
+  std::vector<double> peak_records_;   // this rank's share of the face records at the peak
 };
 
 }  // namespace archdem

@@ -112,12 +112,10 @@ TEST_P(HingeAtJoint, IndexFaceAndPosition) {
   const double r_face = open_in ? kRe : kRi;
   EXPECT_NEAR(h.x, r_face * std::cos(joint_angle(j)), kTheta * kDelta + 1e-9);
   EXPECT_NEAR(h.y, r_face * std::sin(joint_angle(j)), kTheta * kDelta + 1e-9);
-  // Opening at the open face: the face moved theta * (distance to the pivot) = 1 mm. The contact gap
-  // is measured between rounded features: where two voussoir corners face each other (corner-corner
-  // contact) it is the distance of the rounding arcs, whose centres lie d = 4 mm inside the corners,
-  // and that differs from the corner separation by about 1 % here (measured 0.9895 mm; exact 1 mm on
-  // the flat springing blocks). 2 % bounds this, far below the 10x margin over min_opening (0.1 mm).
-  EXPECT_NEAR(h.opening, 1e-3, 2e-5);
+  // Opening at the open face: the separation of the matched face gridpoints along the current joint
+  // normal (turned by theta/2 with the mean of the two faces), exactly 2 sin(theta/2) (t - delta) =
+  // 1 mm less 0.3 nm for the rigid rotation; 1e-12 m covers rounding.
+  EXPECT_NEAR(h.opening, 2 * std::sin(0.5 * kTheta) * (kT - kDelta), 1e-12);
   EXPECT_GE(h.open_fraction, 0.5);
 }
 
@@ -191,7 +189,8 @@ TEST(Hinges, SameFaceJointsCloseTogetherAreOneHinge) {
   ASSERT_EQ(merged.size(), 1u);
   EXPECT_EQ(merged[0].joint, 7);
   EXPECT_EQ(merged[0].face, "extrados");
-  EXPECT_NEAR(merged[0].opening, 1.5e-3, 3e-5);  // tolerance as in IndexFaceAndPosition, scaled
+  // As in IndexFaceAndPosition: 2 sin(theta/2) (t - delta) with theta = 1.5 kTheta.
+  EXPECT_NEAR(merged[0].opening, 2 * std::sin(0.75 * kTheta) * (kT - kDelta), 1e-12);
   const auto apart = find_hinges(m, 0.5, 1e-4, 1);
   ASSERT_EQ(apart.size(), 2u);
   EXPECT_EQ(apart[0].joint, 5);
@@ -205,31 +204,115 @@ TEST(Hinges, SameFaceJointsCloseTogetherAreOneHinge) {
 }
 
 TEST(Hinges, RecordsFromAnyRankSplitGiveTheSameHinges) {
-  // summary.json evaluates find_hinges on ring-contact records gathered from all ranks: the records
-  // arrive in rank order, not key order. Any order must give the serial answer bit for bit.
+  // summary.json evaluates find_hinges on face records (positions of the face gridpoints, contacts at
+  // them) gathered from all ranks: the records arrive in rank order, not gid order. Any split must
+  // give the serial answer bit for bit.
   Model m = arch();
   double px, py;
   open_joint(m, 7, kRe - kDelta, -kTheta, px, py);
   settle_contacts(m);
   const auto direct = find_hinges(m);
   ASSERT_EQ(direct.size(), 1u);
-  std::vector<Index> all(m.contacts.size());
-  std::iota(all.begin(), all.end(), 0);
-  std::reverse(all.begin(), all.end());
-  // Two "ranks": odd contacts first, then even ones, each in reverse order.
-  std::vector<Index> shuffled;
-  for (int parity : {1, 0})
-    for (Index i : all)
-      if (i % 2 == parity) shuffled.push_back(i);
-  const auto records = pack_ring_contacts(m, shuffled);
-  // Every ring contact packed once: the arch has no other contacts.
-  EXPECT_EQ(records.size(), m.contacts.size() * kRingRecordSize);
-  const auto via_records = hinges_from_ring_records(records, m.blocks.kind);
+  const auto joints = ring_joints(m);
+  auto reversed = [](std::size_t n) {
+    std::vector<Index> v(n);
+    std::iota(v.rbegin(), v.rend(), 0);
+    return v;
+  };
+  const auto gps = reversed(m.gp.size()), contacts = reversed(m.contacts.size());
+  // Two "ranks": odd entities first, then even ones, each in reverse order.
+  std::vector<double> records;
+  for (int parity : {1, 0}) {
+    std::vector<Index> g, c;
+    for (Index i : gps) if (i % 2 == parity) g.push_back(i);
+    for (Index i : contacts) if (i % 2 == parity) c.push_back(i);
+    const auto part = pack_joint_faces(m, joints, g, c);
+    records.insert(records.end(), part.begin(), part.end());
+  }
+  // One position record per face gridpoint (two per pair) and one per contact at a face gridpoint
+  // (here every ring contact: the arch's boundary points facing another block are all matched).
+  std::size_t pairs = 0;
+  for (const auto& j : joints) pairs += j.face_lo.size();
+  EXPECT_EQ(records.size(), (2 * pairs + m.contacts.size()) * kFaceRecordSize);
+  const auto via_records = hinges_from_face_records(records, joints);
   ASSERT_EQ(via_records.size(), 1u);
   EXPECT_EQ(via_records[0].joint, direct[0].joint);
   EXPECT_EQ(via_records[0].face, direct[0].face);
   EXPECT_EQ(via_records[0].x, direct[0].x);
   EXPECT_EQ(via_records[0].opening, direct[0].opening);
+  EXPECT_EQ(via_records[0].open_fraction, direct[0].open_fraction);
+  // A face gridpoint without a position record is a defect of the gather, not "no hinge".
+  const std::vector<double> missing(records.begin() + kFaceRecordSize, records.end());
+  EXPECT_THROW(hinges_from_face_records(missing, joints), std::logic_error);
+}
+
+// Keeps only the contacts for which keep(i) is true.
+template <class Keep>
+void filter_contacts(Model& m, Keep keep) {
+  Contacts out;
+  std::size_t n = 0;
+  for (std::size_t i = 0; i < m.contacts.size(); ++i) n += keep(i) ? 1 : 0;
+  out.resize(n);
+  for_each_contact_member([&](const char*, auto member, FieldRole) {
+    std::size_t k = 0;
+    for (std::size_t i = 0; i < m.contacts.size(); ++i)
+      if (keep(i)) (out.*member)[k++] = (m.contacts.*member)[i];
+  });
+  m.contacts = std::move(out);
+}
+
+TEST(Hinges, WideOpenJointWithoutOpenSideContactsIsAHinge) {
+  // Issue 5: once a joint opens by more than the detection distance, re-detection deletes the
+  // contacts of its open side; the joint's remaining contacts are all closed. The hinge must still be
+  // found, from the separation of the joint's matched face gridpoints.
+  Model m = arch();
+  double px, py;
+  open_joint(m, 5, kRe - kDelta, -kTheta, px, py);  // 1 mm at the intrados, pivot near the extrados
+  settle_contacts(m);
+  // Remove every contact of joint 5 (voussoirs 4 | 5) at its intrados and middle gridpoints (reference
+  // radius below the extrados): only the contact at the extrados pair is left.
+  auto open_side = [&](std::size_t i) {
+    const Index g = m.contacts.corner[i];
+    return std::minmax(m.contacts.block_a[i], m.contacts.block_b[i]) == std::minmax(Index{4}, Index{5}) &&
+           std::hypot(m.gp.x0[g], m.gp.y0[g]) < kRe - 0.01;
+  };
+  const std::size_t before = m.contacts.size();
+  filter_contacts(m, [&](std::size_t i) { return !open_side(i); });
+  ASSERT_LT(m.contacts.size(), before);
+  for (std::size_t i = 0; i < m.contacts.size(); ++i)  // what is left of joint 5 is in compression
+    if (std::minmax(m.contacts.block_a[i], m.contacts.block_b[i]) == std::minmax(Index{4}, Index{5}))
+      EXPECT_GT(m.contacts.fn[i], 0.0);
+  const auto hinges = find_hinges(m);
+  ASSERT_EQ(hinges.size(), 1u);
+  EXPECT_EQ(hinges[0].joint, 5);
+  EXPECT_EQ(hinges[0].face, "extrados");
+  // The gridpoint separation along the current joint normal (turned by theta/2) is exactly
+  // 2 sin(theta/2) (t - delta) for the rigid rotation; 1e-12 m covers rounding.
+  EXPECT_NEAR(hinges[0].opening, 2 * std::sin(0.5 * kTheta) * (kT - kDelta), 1e-12);
+  // Intrados and middle pairs open: (L/4 + L/2) / L of the joint.
+  EXPECT_NEAR(hinges[0].open_fraction, 0.75, 1e-12);
+
+  // The same after a real re-detection: open joint 11 by 20 mm at the extrados (the middle pair by
+  // 10 mm, beyond the 2 d = 8 mm detection reach), so re-detection drops the open-side contacts.
+  Model w = arch();
+  open_joint(w, 11, kRi + kDelta, 20e-3 / (kT - kDelta), px, py);
+  detect_contacts(w, false);
+  settle_contacts(w);
+  const auto wj = ring_joints(w);
+  const RingJoint& j11 = wj[11];
+  for (std::size_t i = 0; i < w.contacts.size(); ++i)
+    if (std::minmax(w.contacts.block_a[i], w.contacts.block_b[i]) == std::minmax(Index{10}, Index{11})) {
+      // Only contacts at the intrados pair may be left (the middle one's 10 mm exceed the reach).
+      const Index g = w.contacts.corner[i];
+      EXPECT_TRUE(g == j11.face_lo[0] || g == j11.face_hi[0]) << "contact " << i << " left on the open side";
+    }
+  const auto wide = find_hinges(w);
+  ASSERT_EQ(wide.size(), 1u);
+  EXPECT_EQ(wide[0].joint, 11);
+  EXPECT_EQ(wide[0].face, "intrados");
+  // Exact for the rigid rotation: 2 sin(theta/2) (t - delta) (20 mm less 2.3 um); 1e-9 m is rounding.
+  const double theta_w = 20e-3 / (kT - kDelta);
+  EXPECT_NEAR(wide[0].opening, 2 * std::sin(0.5 * theta_w) * (kT - kDelta), 1e-9);
 }
 
 TEST(Hinges, ContactRegions) {
