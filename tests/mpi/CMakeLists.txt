@@ -94,3 +94,14 @@ foreach(np 1 3)
   set_tests_properties(mpi.app_restart_np${np}_histories_equal mpi.app_restart_np${np}_fields_equal PROPERTIES
                        LABELS mpi FIXTURES_REQUIRED "mpi_app_np1;mpi_app_rs${np}")
 endforeach()
+
+# Hinges from face records gathered across ranks equal the serial find_hinges (np 1, 2, 3).
+add_executable(archdem_mpi_hinges mpi_hinges.cpp)
+target_link_libraries(archdem_mpi_hinges PRIVATE archdem)
+target_include_directories(archdem_mpi_hinges PRIVATE ${PROJECT_SOURCE_DIR}/src)
+foreach(np 1 2 3)
+  add_test(NAME mpi.hinges_np${np}
+           COMMAND ${MPIEXEC_EXECUTABLE} -n ${np} --oversubscribe $<TARGET_FILE:archdem_mpi_hinges>)
+  set_tests_properties(mpi.hinges_np${np} PROPERTIES LABELS mpi ENVIRONMENT "${MPI_TEST_ENV}" TIMEOUT 120
+                       PROCESSORS ${np})
+endforeach()
