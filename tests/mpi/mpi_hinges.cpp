@@ -101,6 +101,10 @@ int main(int argc, char** argv) {
     const auto mine = pack_joint_faces(d.local().model, ring_joints(d.global().model), d.reported_gridpoints(),
                                        d.reported_contacts());
     const auto all = comm.allgatherv(std::span<const double>(mine));
+    // The faces must really be split: on more than one rank, more than one rank sends face positions.
+    std::int64_t senders = mine.empty() ? 0 : 1;
+    comm.sum(std::span<std::int64_t>(&senders, 1));
+    check(comm.size() == 1 || senders > 1, "face records from " + std::to_string(senders) + " rank(s)");
     std::vector<double> v = monitor.save();
     check(v.size() == 6 && v[5] == -static_cast<double>(kFaceRecordSize), "empty snapshot saved with its tag");
     v.insert(v.end(), all.begin(), all.end());
