@@ -23,27 +23,31 @@
 
 namespace {
 
-// Reference: measured on main after the servo damping and the twin contacts (the commit that set these
-// values; docs/validation.md section 3), serial, Release build, GCC 12. First reference (Rayleigh-
-// quotient damping, two contacts per matched gridpoint pair): 302.1 kN at 13.6 mm, 1-mm mean 291.9 kN.
-constexpr double kReferencePeakKN = 290.0;
-constexpr double kReferenceDispAtPeakMM = 12.96;
+// Reference: measured on main with the nodal mixed zone discretization (the commit that set these
+// values; docs/validation.md section 3), serial, Release build, GCC 12. Earlier references: constant-
+// strain zones with servo damping and twin contacts 290.0 kN at 12.96 mm (1-mm mean 282.7 kN); first
+// reference (Rayleigh-quotient damping, two contacts per matched pair) 302.1 kN at 13.6 mm.
+constexpr double kReferencePeakKN = 272.0;
+constexpr double kReferenceDispAtPeakMM = 19.84;
 constexpr double kTravelMM = 25.0;  // max_displacement of the loading stage
 // The peak of the load averaged over 1 mm of platen travel (histories every 100 steps): the chatter
 // averages out, so this is the robust number; 3 % band (the spike-free top of the curve moves only
 // with the physics).
-constexpr double kReferenceSmoothedPeakKN = 282.7;
+constexpr double kReferenceSmoothedPeakKN = 262.4;
 constexpr double kSmoothedTolerance = 0.03;
 // Tolerance on the peak: 5 %. The run is deterministic (bitwise the same on one build for any rank
 // count), so the band only has to absorb round-off differences between compilers and flags, which
-// change the contact chatter near the peak. The load carries that chatter: within +-0.8 mm of the
-// peak it ranges over 281-301 kN (mean 287 kN, history every 100 steps), and the peak is the top of
-// one such spike, so a different rounding path can move it by a few per cent. Anything beyond 5 % is a change of the physics (contact law,
-// damping, loading, geometry) and must come with a new reference and a note in docs/validation.md.
-// The displacement at the peak sits on a flat top of the curve (282-292 kN from 8.7 to 13.5 mm), so
-// its band is wider (25 %).
+// change the contact chatter near the peak. The load carries that chatter (spikes of up to +3 % over
+// the 1-mm mean), and the peak is the top of one such spike, so a different rounding path can move it
+// by a few per cent. Anything beyond 5 % is a change of the physics (contact law, zones, damping,
+// loading, geometry) and must come with a new reference and a note in docs/validation.md.
+// The displacement at the peak sits on a flat top of the curve (257-262 kN, 1-mm means, from 11 to
+// 19 mm), so its band is wide (25 %).
 constexpr double kPeakTolerance = 0.05;
 constexpr double kDispTolerance = 0.25;
+// Peak passed: over the last millimetre of travel the load is at least this much below the smoothed
+// peak (measured: 236.5 kN, 10 % below).
+constexpr double kPostPeakDrop = 0.05;
 constexpr double kPlatenX = 0.75 * 6.550;  // platen centre, m (description: position 0.75 of the span)
 constexpr double kNearPlaten = 0.75;       // m: within 0.75 m (about 1/9 of the span) of the platen centre
 
@@ -131,7 +135,7 @@ TEST(Prestwood, CoarseCollapseLoadAndMechanism) {
   const double disp = json_number(json, "displacement_at_peak_mm");
   EXPECT_NEAR(peak, kReferencePeakKN, kPeakTolerance * kReferencePeakKN);
   EXPECT_NEAR(disp, kReferenceDispAtPeakMM, kDispTolerance * kReferenceDispAtPeakMM);
-  EXPECT_LT(disp, 0.8 * kTravelMM) << "the peak must lie well inside the platen travel (peak passed)";
+  EXPECT_LT(disp, kTravelMM) << "the peak must lie inside the platen travel";
   const std::string results = (dir / "run" / "results.h5").string();
   const auto load = read_history(results, "platen_reaction"), uy = read_history(results, "platen_uy"),
              step = read_history(results, "step");
@@ -147,28 +151,72 @@ TEST(Prestwood, CoarseCollapseLoadAndMechanism) {
     const double n = std::stod(m[1]);
     while (first < step.size() && step[first] <= n) ++first;
   }
-  EXPECT_NEAR(smoothed_peak_kN(load, uy, first, 1e-3), kReferenceSmoothedPeakKN, kSmoothedTolerance * kReferenceSmoothedPeakKN);
+  const double smoothed = smoothed_peak_kN(load, uy, first, 1e-3);
+  EXPECT_NEAR(smoothed, kReferenceSmoothedPeakKN, kSmoothedTolerance * kReferenceSmoothedPeakKN);
+  {  // peak passed: the mean load over the last millimetre of travel
+    double sum = 0;
+    int n = 0;
+    for (std::size_t k = load.size(); k-- > first && uy[k] - uy.back() < 1e-3;) { sum += load[k]; ++n; }
+    ASSERT_GT(n, 0);
+    EXPECT_LT(sum / n * 1e-3, (1.0 - kPostPeakDrop) * smoothed) << "the load has not fallen after the peak";
+  }
 
-  // The mechanism: the hinges at the peak and at the end of the travel, in ring order, with hinges of
-  // the same face at most 3 joints apart taken as one (as find_hinges does within one state). On this
-  // mesh the four hinges are not open at one instant: at the peak the left springing, left haunch and
-  // platen hinges are, the right-springing one opens after the peak while the haunch hinge spreads
-  // into a zone of small cracks (docs/validation.md, section 5).
-  auto at_peak = json_hinges(json, "hinges_at_peak");
-  const auto at_end = json_hinges(json, "hinges");
-  std::vector<HingeOut> all = at_peak;
-  all.insert(all.end(), at_end.begin(), at_end.end());
-  std::sort(all.begin(), all.end(), [](const HingeOut& a, const HingeOut& b) { return a.joint < b.joint; });
-  std::vector<HingeOut> mech;
-  for (const auto& h : all)
-    if (mech.empty() || mech.back().face != h.face || h.joint - mech.back().joint > 3) mech.push_back(h);
-  std::string list;
-  for (const auto& h : mech) list += std::to_string(h.joint) + h.face.substr(0, 1) + "@" + std::to_string(h.x) + " ";
-  EXPECT_EQ(mech.size(), 4u) << "mechanism: " << list;
-  // A four-hinge mechanism alternates faces along the ring: consecutive hinges pivot about opposite faces.
-  for (std::size_t k = 1; k < mech.size(); ++k) EXPECT_NE(mech[k].face, mech[k - 1].face) << list;
-  // At the peak, one hinge under or next to the platen.
+  // The mechanism, at the peak and at the end of the travel: four hinges alternating between the faces
+  // (measured: 5 e, 18 i, 28 e, 38 i in both states; hinges from the joint geometry, docs/validation.md
+  // section 2), one of them under or next to the platen at the peak.
+  for (const char* key : {"hinges_at_peak", "hinges"}) {
+    const auto mech = json_hinges(json, key);
+    std::string list;
+    for (const auto& h : mech) list += std::to_string(h.joint) + h.face.substr(0, 1) + "@" + std::to_string(h.x) + " ";
+    EXPECT_EQ(mech.size(), 4u) << key << ": " << list;
+    // A four-hinge mechanism alternates faces along the ring: consecutive hinges pivot about opposite faces.
+    for (std::size_t k = 1; k < mech.size(); ++k) EXPECT_NE(mech[k].face, mech[k - 1].face) << key << ": " << list;
+  }
   bool near = false;
-  for (const auto& h : at_peak) near = near || std::abs(h.x - kPlatenX) <= kNearPlaten;
+  for (const auto& h : json_hinges(json, "hinges_at_peak")) near = near || std::abs(h.x - kPlatenX) <= kNearPlaten;
   EXPECT_TRUE(near) << "no hinge at the peak within " << kNearPlaten << " m of the platen at x = " << kPlatenX;
+}
+
+
+// Density scaling (issue 6): the same coarse case with every gridpoint's inertial mass raised so that
+// the step is 3.0e-5 s (the real-mass step of this mesh is 1.65e-5 s: most masses scaled by up to
+// 3.3x, far more than the Voronoi cases need) must give the same smoothed peak load within 2 %:
+// at 2.5 mm/s the inertial forces of the scaled masses (m' a, with the platen's accelerations only at
+// contact events) are small against the 250-290 kN carried, and the scaled model reaches the same
+// quasi-static states, only with fewer steps (docs/theory.md, "Density scaling").
+TEST(Prestwood, DensityScalingKeepsTheCoarsePeakLoad) {
+  namespace fs = std::filesystem;
+  const fs::path dir = fs::path(ARCHDEM_BINARY_DIR) / "regression-prestwood-scaled";
+  fs::remove_all(dir);
+  fs::create_directories(dir);
+  std::string desc = read_file(std::string(ARCHDEM_SOURCE_DIR) + "/tests/regression/prestwood-regression.toml");
+  ASSERT_EQ(desc.find("[numerics]"), std::string::npos) << "the description has a [numerics] table already";
+  desc += "\n[numerics]\ndensity_scaling = 3.0e-5\n";
+  { std::ofstream(dir / "scaled.toml") << desc; }
+  const std::string bin = ARCHDEM_BINARY_DIR;
+  const std::string build = bin + "/archdem-build " + (dir / "scaled.toml").string() + " -o " + (dir / "case.h5").string() +
+                            " > " + (dir / "build.log").string() + " 2>&1";
+  ASSERT_EQ(std::system(build.c_str()), 0) << read_file(dir / "build.log");
+  const std::string run = bin + "/archdem-mpi " + (dir / "case.h5").string() + " -o " + (dir / "run").string() +
+                          " --checkpoint-every 0 > " + (dir / "run.log").string() + " 2>&1";
+  ASSERT_EQ(std::system(run.c_str()), 0) << read_file(dir / "run.log");
+  const std::string json = read_file(dir / "run" / "summary.json");
+  ASSERT_NE(json.find("\"status\": \"ok\""), std::string::npos) << json;
+  const std::string results = (dir / "run" / "results.h5").string();
+  const auto load = read_history(results, "platen_reaction"), uy = read_history(results, "platen_uy"),
+             step = read_history(results, "step");
+  ASSERT_FALSE(load.empty());
+  std::size_t first = 0;
+  {
+    const std::regex re("\"name\": \"gravity\", \"steps\": ([0-9]+)");
+    std::smatch m;
+    ASSERT_TRUE(std::regex_search(json, m, re)) << json;
+    const double n = std::stod(m[1]);
+    while (first < step.size() && step[first] <= n) ++first;
+  }
+  // Against the real-mass run's smoothed peak (kReferenceSmoothedPeakKN, which the test above keeps
+  // within 3 % of this build's own real-mass run).
+  EXPECT_NEAR(smoothed_peak_kN(load, uy, first, 1e-3), kReferenceSmoothedPeakKN, 0.02 * kReferenceSmoothedPeakKN);
+  const double steps = json_number(json, "steps");
+  EXPECT_LT(steps, 0.7 * 613310) << "scaling to 1.8x the real step must save steps";
 }
