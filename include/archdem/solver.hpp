@@ -50,6 +50,10 @@ struct SolverState {
   std::int64_t step = 0, remaps = 0;
   double time = 0, dt = 0, alpha = 0, ratio = 1, ke = 0, peak_load = 0, disp_at_peak = 0;
   double drop_since = -1;  // platen travel at which the load-drop condition began to hold (-1: not now)
+  // Loading stages: the load smoothed over platen travel (Solver::smoothed_load) and the travel of its
+  // last update (-1: no sample yet).
+  double load_smooth = 0, load_smooth_at = -1;
+  double peak_raw = 0;  // largest raw load sample of the loading stage
   // Global maxima of the adaptive-damping terms of the last step: the fixed-point scale of the next
   // step's damping sums (docs/parallel.md, "Reductions per step"). 0: none (the first step re-sums).
   std::array<double, 2> damping_bound{};
@@ -89,7 +93,13 @@ class Solver {
   // Load on a group (full width, N): minus the sum of the y reactions, positive when pushing down.
   double group_load_y(const std::string& group);
   double group_displacement_y(const std::string& group);  // mean uy of the group, m
+  // The load of the loading group smoothed over platen travel (exponential mean over a travel of
+  // kLoadSmoothFraction of the stage's displacement limit, docs/theory.md "Peak load"): single-sample
+  // spikes of the contact chatter do not set the peak or the load-drop stop. N, full width.
+  double smoothed_load() const { return load_smooth_; }
+  // Peak of smoothed_load() in the current loading stage, and the largest raw sample.
   double peak_load() const { return peak_load_; }
+  double peak_load_raw() const { return peak_raw_; }
   double displacement_at_peak() const { return disp_at_peak_; }
   std::function<void(const StageSpec&, const Solver&)> progress;  // called at every ratio check
   // Called (on every rank) after the stop criteria of every ratio check at stage step k with
@@ -121,7 +131,8 @@ class Solver {
   std::vector<double> unstable_move_;  // per gridpoint: a move per step beyond this is an instability
   double dt_ = 0, time_ = 0, alpha_ = 0, ratio_ = 1, ke_ = 0;
   std::int64_t step_ = 0, remaps_ = 0;
-  double peak_load_ = 0, disp_at_peak_ = 0, drop_since_ = -1;
+  double peak_load_ = 0, disp_at_peak_ = 0, drop_since_ = -1, peak_raw_ = 0;
+  double load_smooth_ = 0, load_smooth_at_ = -1;
   std::vector<History> histories_;
   std::array<double, kPhaseCount> phase_s_{};
   // Fused reductions (docs/parallel.md, "Reductions per step"): the damping sums' scale from the last

@@ -455,6 +455,7 @@ int main(int argc, char** argv) {
     sum.hinges = to_summary(monitor.hinges_now());
     if (has_loading) {
       sum.peak_load_kN = s.peak_load() * 1e-3;
+      sum.peak_load_raw_kN = s.peak_load_raw() * 1e-3;
       sum.displacement_at_peak_mm = s.displacement_at_peak() * 1e3;
       sum.hinges_at_peak = to_summary(monitor.hinges_at_peak());
       if (monitor.first_damage_load()) sum.first_damage_load_kN = *monitor.first_damage_load() * 1e-3;

@@ -51,6 +51,7 @@ std::string summary_json(const RunSummary& s) {
   }
   o << (s.stages.empty() ? "],\n" : "\n  ],\n");
   o << "  \"peak_load_kN\": " << optional_number(s.peak_load_kN) << ",\n";
+  o << "  \"peak_load_raw_kN\": " << optional_number(s.peak_load_raw_kN) << ",\n";
   o << "  \"displacement_at_peak_mm\": " << optional_number(s.displacement_at_peak_mm) << ",\n";
   o << "  \"max_displacement_mm\": " << optional_number(s.max_displacement_mm) << ",\n";
   auto hinge_list = [&](const char* key, const std::vector<HingeSummary>& hs) {

@@ -34,6 +34,7 @@ struct RunSummary {
   double wall_time_s = 0;
   std::vector<StageSummary> stages;
   std::optional<double> peak_load_kN;            // full width; none without a loading stage
+  std::optional<double> peak_load_raw_kN;        // largest raw load sample (the peak is of the smoothed load)
   std::optional<double> displacement_at_peak_mm;
   std::optional<double> max_displacement_mm;
   std::vector<HingeSummary> hinges;          // at the end of the run

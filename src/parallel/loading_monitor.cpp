@@ -121,12 +121,13 @@ void LoadingMonitor::start_loading_stage() {
 
 void LoadingMonitor::at_check(Solver& s, const StageSpec& st) {
   if (st.kind != StageKind::Loading) return;
-  // The same load and the same test as the solver's own peak (Solver::run_stage), at the same check.
-  const double f = s.group_load_y(st.load_group);
-  if (f > peak_) {
-    peak_ = f;
+  // The same load and the same test as the solver's own peak (Solver::run_stage), at the same check:
+  // the smoothed load. First damage is read at the load of that instant.
+  if (s.smoothed_load() > peak_) {
+    peak_ = s.smoothed_load();
     peak_records_ = face_records();
   }
+  const double f = s.group_load_y(st.load_group);
   if (first_damage_ && first_fill_) return;
   std::int64_t n[2];
   damage_counts(n);

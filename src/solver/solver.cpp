@@ -27,6 +27,11 @@ constexpr double kLoadDropMinTravel = 0.05;
 // ... and it fires only once the load has stayed below the threshold over this share of the limit
 // (0.8 mm of a 40 mm limit): single downward spikes of the contact chatter last far less.
 constexpr double kLoadDropPersistTravel = 0.02;
+// The load used for the peak and the load-drop stop is an exponential mean over this share of the
+// displacement limit (0.1 mm of a 40 mm limit): the chatter spikes of the platen reaction last under a
+// micrometre of travel (one history sample) and would otherwise set the peak (Voronoi fills: spikes
+// of +25 % over the curve); the curve itself changes little over 0.1 mm near the peak.
+constexpr double kLoadSmoothFraction = 0.0025;
 using Clock = std::chrono::steady_clock;
 struct PhaseTimer {
   double& acc;
@@ -92,6 +97,9 @@ SolverState Solver::state() const {
   st.peak_load = peak_load_;
   st.disp_at_peak = disp_at_peak_;
   st.drop_since = drop_since_;
+  st.load_smooth = load_smooth_;
+  st.load_smooth_at = load_smooth_at_;
+  st.peak_raw = peak_raw_;
   st.damping_bound = damping_bound_;
   st.gravity_mass = gravity_mass_;
   st.inertial_mass = inertial_mass_;
@@ -483,8 +491,11 @@ StageResult Solver::run_stage(const StageSpec& s, std::int64_t budget, std::int6
       p.vy[i] = s.velocity_y;
     }
     peak_load_ = 0;
+    peak_raw_ = 0;
     disp_at_peak_ = 0;
     drop_since_ = -1;
+    load_smooth_ = 0;
+    load_smooth_at_ = -1;
   }
   if (s.reset_displacements && !resume) {
     std::fill(p.ux.begin(), p.ux.end(), 0.0);
@@ -506,8 +517,17 @@ StageResult Solver::run_stage(const StageSpec& s, std::int64_t budget, std::int6
         r.stop_reason = "equilibrium";
       }
     } else {
-      const double f = group_load_y(s.load_group);
+      const double raw = group_load_y(s.load_group);
       const double d = std::abs(group_displacement_y(s.load_group));
+      peak_raw_ = std::max(peak_raw_, raw);
+      const double window = kLoadSmoothFraction * s.max_displacement;
+      if (load_smooth_at_ < 0 || !(window > 0)) {
+        load_smooth_ = raw;
+      } else {
+        load_smooth_ += (raw - load_smooth_) * std::min(1.0, std::abs(d - load_smooth_at_) / window);
+      }
+      load_smooth_at_ = d;
+      const double f = load_smooth_;
       if (f > peak_load_) {
         peak_load_ = f;
         disp_at_peak_ = d;
