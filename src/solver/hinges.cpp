@@ -85,7 +85,8 @@ std::vector<RingJoint> ring_joints(const Model& m) {
   if (std::abs(det) < 1e-12) return {};  // parallel joints: no ring to follow
   const double cx = (a22 * b1 - a12 * b2) / det, cy = (a11 * b2 - a12 * b1) / det;
 
-  for (auto& [key, j] : by_pair) {
+  for (auto& entry : by_pair) {
+    RingJoint& j = entry.second;  // a reference, not a structured binding: lambdas capture it (clang 14)
     // Pairs from the intrados (nearest the centre) to the extrados.
     const std::size_t n = j.face_lo.size();
     std::vector<std::size_t> order(n);
