@@ -46,19 +46,20 @@ foreach(np 1 3)
                        FIXTURES_REQUIRED "mpi_serial;mpi_metis_np${np}")
 endforeach()
 
-# End to end: archdem-build a Prestwood case, run archdem-mpi on 1, 2, 3 ranks, compare results.h5.
+# End to end: archdem-build a Prestwood case, run archdem-mpi on 1, 2, 3, 4 ranks, compare results.h5
+# (issue 4: bitwise for np = 1 to 4; 4 ranks are oversubscribed on a 2-core machine).
 add_test(NAME mpi.app_build_case
          COMMAND $<TARGET_FILE:archdem-build> ${PROJECT_SOURCE_DIR}/cases/prestwood/prestwood-default.toml
                  -o ${out}/app_case.h5)
 set_tests_properties(mpi.app_build_case PROPERTIES LABELS mpi FIXTURES_SETUP mpi_app_case)
-foreach(np 1 2 3)
+foreach(np 1 2 3 4)
   add_test(NAME mpi.app_run_np${np}
            COMMAND ${MPIEXEC_EXECUTABLE} -n ${np} --oversubscribe $<TARGET_FILE:archdem-mpi> ${out}/app_case.h5
                    -o ${out}/app_np${np} --max-steps 600)
   set_tests_properties(mpi.app_run_np${np} PROPERTIES LABELS mpi ENVIRONMENT "${MPI_TEST_ENV}"
                        FIXTURES_REQUIRED mpi_app_case FIXTURES_SETUP mpi_app_np${np} TIMEOUT 600 PROCESSORS ${np})
 endforeach()
-foreach(np 2 3)
+foreach(np 2 3 4)
   add_test(NAME mpi.app_bitwise_np${np}_vs_np1
            COMMAND ${H5DIFF} ${out}/app_np1/results.h5 ${out}/app_np${np}/results.h5)
   set_tests_properties(mpi.app_bitwise_np${np}_vs_np1 PROPERTIES LABELS mpi
