@@ -489,34 +489,38 @@ Closest search_feature_first(Index n, Index kb, double px, double py, double d, 
   return best;
 }
 
-}  // namespace
-
-Closest closest_feature_window(const Model& m, Index b, Index kb, double px, double py, double d) {
-  const Index n = m.blocks.ring_size(b);
-  // Uncached roundings (the test's reference): one slot per ring vertex, each filled once.
-  std::vector<Vertex> ring(static_cast<std::size_t>(n));
-  std::vector<char> done(static_cast<std::size_t>(n), 0);
-  auto vertex_at = [&](Index k) -> const Vertex& {
+// Uncached roundings of one ring (the tests' reference paths): one slot per ring vertex, each filled
+// on first use.
+struct LazyRing {
+  const Model& m;
+  Index b;
+  double d;
+  std::vector<Vertex> ring;
+  std::vector<char> done;
+  LazyRing(const Model& model, Index block, double rounding)
+      : m(model), b(block), d(rounding), ring(static_cast<std::size_t>(model.blocks.ring_size(block))),
+        done(ring.size(), 0) {}
+  const Vertex& operator()(Index k) {
     if (!done[k]) {
       round_vertex(m, b, k, d, ring[k]);
       done[k] = 1;
     }
     return ring[k];
-  };
+  }
+};
+}  // namespace
+
+Closest closest_feature_window(const Model& m, Index b, Index kb, double px, double py, double d) {
+  const Index n = m.blocks.ring_size(b);
+  LazyRing lazy(m, b, d);
+  auto vertex_at = [&](Index k) -> const Vertex& { return lazy(k); };
   return search_window(n, wrap(kb, n), px, py, vertex_at);
 }
 
 Closest closest_feature_first(const Model& m, Index b, Index kb, double px, double py, double d) {
   const Index n = m.blocks.ring_size(b);
-  std::vector<Vertex> ring(static_cast<std::size_t>(n));
-  std::vector<char> done(static_cast<std::size_t>(n), 0);
-  auto vertex_at = [&](Index k) -> const Vertex& {
-    if (!done[k]) {
-      round_vertex(m, b, k, d, ring[k]);
-      done[k] = 1;
-    }
-    return ring[k];
-  };
+  LazyRing lazy(m, b, d);
+  auto vertex_at = [&](Index k) -> const Vertex& { return lazy(k); };
   auto position_at = [&](Index k, double& x, double& y) {
     const Index g = m.blocks.ring_gp[m.blocks.ring_offset[b] + k];
     x = m.gp.x[g];

@@ -113,6 +113,39 @@ double smoothed_peak_kN(const std::vector<double>& load, const std::vector<doubl
   return best * 1e-3;
 }
 
+// One run of a description: built with archdem-build and run with archdem-mpi (one rank) in `dir`;
+// its summary and the loading-stage histories (records after the gravity stage's steps).
+struct RegressionRun {
+  std::string json;
+  std::vector<double> load, uy, step;
+  std::size_t first = 0;  // first record of the loading stage
+};
+
+void run_description(const std::filesystem::path& desc, const std::filesystem::path& dir, RegressionRun& out) {
+  namespace fs = std::filesystem;
+  const std::string bin = ARCHDEM_BINARY_DIR;
+  const std::string build = bin + "/archdem-build " + desc.string() + " -o " + (dir / "case.h5").string() + " > " +
+                            (dir / "build.log").string() + " 2>&1";
+  ASSERT_EQ(std::system(build.c_str()), 0) << read_file(dir / "build.log");
+  const std::string run = bin + "/archdem-mpi " + (dir / "case.h5").string() + " -o " + (dir / "run").string() +
+                          " --checkpoint-every 0 > " + (dir / "run.log").string() + " 2>&1";
+  ASSERT_EQ(std::system(run.c_str()), 0) << read_file(dir / "run.log");
+  out.json = read_file(dir / "run" / "summary.json");
+  ASSERT_NE(out.json.find("\"status\": \"ok\""), std::string::npos) << out.json;
+  const std::string results = (dir / "run" / "results.h5").string();
+  out.load = read_history(results, "platen_reaction");
+  out.uy = read_history(results, "platen_uy");
+  out.step = read_history(results, "step");
+  ASSERT_FALSE(out.load.empty());
+  ASSERT_EQ(out.load.size(), out.uy.size());
+  ASSERT_EQ(out.load.size(), out.step.size());
+  const std::regex re("\"name\": \"gravity\", \"steps\": ([0-9]+)");
+  std::smatch m;
+  ASSERT_TRUE(std::regex_search(out.json, m, re)) << out.json;
+  const double n = std::stod(m[1]);
+  while (out.first < out.step.size() && out.step[out.first] <= n) ++out.first;
+}
+
 }  // namespace
 
 TEST(Prestwood, CoarseCollapseLoadAndMechanism) {
@@ -120,37 +153,19 @@ TEST(Prestwood, CoarseCollapseLoadAndMechanism) {
   const fs::path dir = fs::path(ARCHDEM_BINARY_DIR) / "regression-prestwood";
   fs::remove_all(dir);
   fs::create_directories(dir);
-  const std::string desc = std::string(ARCHDEM_SOURCE_DIR) + "/tests/regression/prestwood-regression.toml";
-  const std::string bin = ARCHDEM_BINARY_DIR;
-  const std::string build = bin + "/archdem-build " + desc + " -o " + (dir / "case.h5").string() + " > " +
-                            (dir / "build.log").string() + " 2>&1";
-  ASSERT_EQ(std::system(build.c_str()), 0) << read_file(dir / "build.log");
-  const std::string run = bin + "/archdem-mpi " + (dir / "case.h5").string() + " -o " + (dir / "run").string() +
-                          " --checkpoint-every 0 > " + (dir / "run.log").string() + " 2>&1";
-  ASSERT_EQ(std::system(run.c_str()), 0) << read_file(dir / "run.log");
-  const std::string json = read_file(dir / "run" / "summary.json");
-  ASSERT_NE(json.find("\"status\": \"ok\""), std::string::npos) << json;
+  RegressionRun r;
+  run_description(fs::path(ARCHDEM_SOURCE_DIR) / "tests/regression/prestwood-regression.toml", dir, r);
+  if (HasFatalFailure()) return;
+  const std::string& json = r.json;
+  const auto& load = r.load;
+  const auto& uy = r.uy;
+  const std::size_t first = r.first;
 
   const double peak = json_number(json, "peak_load_kN");
   const double disp = json_number(json, "displacement_at_peak_mm");
   EXPECT_NEAR(peak, kReferencePeakKN, kPeakTolerance * kReferencePeakKN);
   EXPECT_NEAR(disp, kReferenceDispAtPeakMM, kDispTolerance * kReferenceDispAtPeakMM);
   EXPECT_LT(disp, kTravelMM) << "the peak must lie inside the platen travel";
-  const std::string results = (dir / "run" / "results.h5").string();
-  const auto load = read_history(results, "platen_reaction"), uy = read_history(results, "platen_uy"),
-             step = read_history(results, "step");
-  ASSERT_FALSE(load.empty());
-  ASSERT_EQ(load.size(), uy.size());
-  ASSERT_EQ(load.size(), step.size());
-  // Loading records: after the gravity stage's steps.
-  std::size_t first = 0;
-  {
-    const std::regex re("\"name\": \"gravity\", \"steps\": ([0-9]+)");
-    std::smatch m;
-    ASSERT_TRUE(std::regex_search(json, m, re)) << json;
-    const double n = std::stod(m[1]);
-    while (first < step.size() && step[first] <= n) ++first;
-  }
   const double smoothed = smoothed_peak_kN(load, uy, first, 1e-3);
   EXPECT_NEAR(smoothed, kReferenceSmoothedPeakKN, kSmoothedTolerance * kReferenceSmoothedPeakKN);
   {  // peak passed: the mean load over the last millimetre of travel
@@ -195,27 +210,13 @@ TEST(Prestwood, DensityScalingKeepsTheCoarsePeakLoad) {
   ASSERT_EQ(desc.find("[numerics]"), std::string::npos) << "the description has a [numerics] table already";
   desc += "\n[numerics]\ndensity_scaling = 3.0e-5\n";
   { std::ofstream(dir / "scaled.toml") << desc; }
-  const std::string bin = ARCHDEM_BINARY_DIR;
-  const std::string build = bin + "/archdem-build " + (dir / "scaled.toml").string() + " -o " + (dir / "case.h5").string() +
-                            " > " + (dir / "build.log").string() + " 2>&1";
-  ASSERT_EQ(std::system(build.c_str()), 0) << read_file(dir / "build.log");
-  const std::string run = bin + "/archdem-mpi " + (dir / "case.h5").string() + " -o " + (dir / "run").string() +
-                          " --checkpoint-every 0 > " + (dir / "run.log").string() + " 2>&1";
-  ASSERT_EQ(std::system(run.c_str()), 0) << read_file(dir / "run.log");
-  const std::string json = read_file(dir / "run" / "summary.json");
-  ASSERT_NE(json.find("\"status\": \"ok\""), std::string::npos) << json;
-  const std::string results = (dir / "run" / "results.h5").string();
-  const auto load = read_history(results, "platen_reaction"), uy = read_history(results, "platen_uy"),
-             step = read_history(results, "step");
-  ASSERT_FALSE(load.empty());
-  std::size_t first = 0;
-  {
-    const std::regex re("\"name\": \"gravity\", \"steps\": ([0-9]+)");
-    std::smatch m;
-    ASSERT_TRUE(std::regex_search(json, m, re)) << json;
-    const double n = std::stod(m[1]);
-    while (first < step.size() && step[first] <= n) ++first;
-  }
+  RegressionRun r;
+  run_description(dir / "scaled.toml", dir, r);
+  if (HasFatalFailure()) return;
+  const std::string& json = r.json;
+  const auto& load = r.load;
+  const auto& uy = r.uy;
+  const std::size_t first = r.first;
   // Against the real-mass run's smoothed peak (kReferenceSmoothedPeakKN, which the test above keeps
   // within 3 % of this build's own real-mass run).
   EXPECT_NEAR(smoothed_peak_kN(load, uy, first, 1e-3), kReferenceSmoothedPeakKN, 0.02 * kReferenceSmoothedPeakKN);
