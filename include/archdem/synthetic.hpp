@@ -32,6 +32,10 @@ std::vector<Index> block_gridpoints(const Model& m, Index b, Pred pred) {
 // Appends to m (call on an empty model for these block indices).
 void add_semicircular_arch(Model& m, double ri, double re, int n, Index material, bool fix_springings);
 
+// Prestwood's masonry (zone material 0: elastic, 2000 kg/m3, 4.14 GPa, nu 0.3) and mortar joints
+// (joint material 0, paper Table 1), the latter set as the Mortar interface. Call on an empty model.
+void add_masonry_materials(Model& m);
+
 // A running-bond brick wall of nx x ny bricks (each meshed mx x my cells) on a fixed base block:
 // the benchmark model of docs/performance.md.
 CaseSpec brick_wall_case(int nx, int ny, int mx, int my);

@@ -75,17 +75,21 @@ void add_semicircular_arch(Model& m, double ri, double re, int n, Index material
   }
 }
 
-CaseSpec brick_wall_case(int nx, int ny, int mx, int my) {
-  CaseSpec c;
-  Model& m = c.model;
-  m.name = "brick-wall";
-  const double bw = 0.215, bh = 0.065;  // brick, m
+void add_masonry_materials(Model& m) {
   m.zone_materials.push_back({ZoneLaw::Elastic, 2000.0, 4.14e9, 0.3});
   JointMaterial mortar;
   mortar.kn = 35e9; mortar.ks = 7e9; mortar.friction_deg = 30; mortar.cohesion = 0.05e6;
   mortar.tension = 0.05e6; mortar.friction_res_deg = 30;
   m.joint_materials.push_back(mortar);
-  m.interface_joint[static_cast<int>(InterfaceKind::Mortar)] = 0;
+  m.interface_joint[static_cast<int>(InterfaceKind::Mortar)] = static_cast<Index>(m.joint_materials.size() - 1);
+}
+
+CaseSpec brick_wall_case(int nx, int ny, int mx, int my) {
+  CaseSpec c;
+  Model& m = c.model;
+  m.name = "brick-wall";
+  const double bw = 0.215, bh = 0.065;  // brick, m
+  add_masonry_materials(m);
   m.rounding = 0.005;
   const double wall = nx * bw;
   const Index base = add_rect_block(m, -0.2, -0.2, wall + 0.2, 0.0, 2 * mx, my, BlockKind::Base, 0);

@@ -74,12 +74,7 @@ int main(int argc, char** argv) {
     CaseSpec c;
     Model& m = c.model;
     m.rounding = 0.004;
-    m.zone_materials.push_back({ZoneLaw::Elastic, 2000.0, 4.14e9, 0.3});
-    JointMaterial mortar;
-    mortar.kn = 35e9; mortar.ks = 7e9; mortar.friction_deg = 30; mortar.cohesion = 0.05e6;
-    mortar.tension = 0.05e6; mortar.friction_res_deg = 30;
-    m.joint_materials.push_back(mortar);
-    m.interface_joint[static_cast<int>(InterfaceKind::Mortar)] = 0;
+    add_masonry_materials(m);
     add_semicircular_arch(m, kRi, kRe, kVoussoirs, 0, /*fix_springings=*/false);
     detect_contacts(m, true);
     open_joint(m, 5, kRe - kDelta, -20e-3 / (kT - kDelta));
