@@ -97,6 +97,7 @@ class Solver {
   // kLoadSmoothFraction of the stage's displacement limit, docs/theory.md "Peak load"): single-sample
   // spikes of the contact chatter do not set the peak or the load-drop stop. N, full width.
   double smoothed_load() const { return load_smooth_; }
+  double load() const { return load_raw_; }  // raw load of the latest check of a loading stage, N
   // Peak of smoothed_load() in the current loading stage, and the largest raw sample.
   double peak_load() const { return peak_load_; }
   double peak_load_raw() const { return peak_raw_; }
@@ -109,6 +110,8 @@ class Solver {
 
  private:
   void compute_ratio_and_alpha(bool measure);
+  // Loading stages, at every ratio check: the raw and smoothed load, the peak; returns the travel.
+  double sample_load(const StageSpec& s);
   void update_timestep();
   void record_histories();
   // Instability guard: `worst` is the maximum over ranks of instability_measure (end-of-step max).
@@ -132,7 +135,7 @@ class Solver {
   double dt_ = 0, time_ = 0, alpha_ = 0, ratio_ = 1, ke_ = 0;
   std::int64_t step_ = 0, remaps_ = 0;
   double peak_load_ = 0, disp_at_peak_ = 0, drop_since_ = -1, peak_raw_ = 0;
-  double load_smooth_ = 0, load_smooth_at_ = -1;
+  double load_smooth_ = 0, load_smooth_at_ = -1, load_raw_ = 0;
   std::vector<History> histories_;
   std::array<double, kPhaseCount> phase_s_{};
   // Fused reductions (docs/parallel.md, "Reductions per step"): the damping sums' scale from the last

@@ -127,7 +127,7 @@ void LoadingMonitor::at_check(Solver& s, const StageSpec& st) {
     peak_ = s.smoothed_load();
     peak_records_ = face_records();
   }
-  const double f = s.group_load_y(st.load_group);
+  const double f = s.load();  // the solver sampled it at this check (no second collective sum)
   if (first_damage_ && first_fill_) return;
   std::int64_t n[2];
   damage_counts(n);

@@ -26,6 +26,21 @@ inline TriangleGradients gradients(const double* x, const double* y, const std::
   t.bx[2] = (ya - yb) * inv; t.by[2] = (xb - xa) * inv;
   return t;
 }
+// Velocity gradient L = sum_i v_i (x) grad N_i of a zone: lxx, lxy, lyx, lyy.
+struct VelocityGradient {
+  double xx = 0, xy = 0, yx = 0, yy = 0;
+};
+inline VelocityGradient velocity_gradient(const double* vx, const double* vy, const std::array<Index, 3>& g,
+                                          const TriangleGradients& t) {
+  VelocityGradient l;
+  for (int i = 0; i < 3; ++i) {
+    l.xx += vx[g[i]] * t.bx[i];
+    l.xy += vx[g[i]] * t.by[i];
+    l.yx += vy[g[i]] * t.bx[i];
+    l.yy += vy[g[i]] * t.by[i];
+  }
+  return l;
+}
 }  // namespace
 
 void zone_stress_and_forces(Model& m, double dt, std::span<double> fmag, ZoneFormulation f, ZoneScratch& s) {
@@ -59,15 +74,9 @@ void zone_stress_and_forces(Model& m, double dt, std::span<double> fmag, ZoneFor
     for (std::size_t e = 0; e < nz; ++e) {
       const auto& g = z.gp[e];
       const TriangleGradients t = gradients(x, y, g);
-      double lxx = 0, lxy = 0, lyx = 0, lyy = 0;
-      for (int i = 0; i < 3; ++i) {
-        lxx += vx[g[i]] * t.bx[i];
-        lxy += vx[g[i]] * t.by[i];
-        lyx += vy[g[i]] * t.bx[i];
-        lyy += vy[g[i]] * t.by[i];
-      }
-      gr[4 * e] = lxx; gr[4 * e + 1] = lxy; gr[4 * e + 2] = lyx; gr[4 * e + 3] = lyy;
-      const double a_ev = t.area * (lxx + lyy);
+      const VelocityGradient l = velocity_gradient(vx, vy, g, t);
+      gr[4 * e] = l.xx; gr[4 * e + 1] = l.xy; gr[4 * e + 2] = l.yx; gr[4 * e + 3] = l.yy;
+      const double a_ev = t.area * (l.xx + l.yy);
       for (int i = 0; i < 3; ++i) {
         ev[g[i]] += a_ev;
         ar[g[i]] += t.area;
@@ -80,20 +89,18 @@ void zone_stress_and_forces(Model& m, double dt, std::span<double> fmag, ZoneFor
 
   for (std::size_t e = 0; e < nz; ++e) {
     const auto& g = z.gp[e];
+    // Pass 2 recomputes the shape gradients (a few flops and one division) rather than storing seven
+    // more doubles per zone from pass 1.
     const TriangleGradients t = gradients(x, y, g);
     // Velocity gradient (t - dt/2) on the geometry at t.
-    double lxx = 0, lxy = 0, lyx = 0, lyy = 0;
+    VelocityGradient l;
     if (mixed) {
       const double* gr = s.grad.data() + 4 * e;
-      lxx = gr[0]; lxy = gr[1]; lyx = gr[2]; lyy = gr[3];
+      l = {gr[0], gr[1], gr[2], gr[3]};
     } else {
-      for (int i = 0; i < 3; ++i) {
-        lxx += vx[g[i]] * t.bx[i];
-        lxy += vx[g[i]] * t.by[i];
-        lyx += vy[g[i]] * t.bx[i];
-        lyy += vy[g[i]] * t.by[i];
-      }
+      l = velocity_gradient(vx, vy, g, t);
     }
+    const double lxx = l.xx, lxy = l.xy, lyx = l.yx, lyy = l.yy;
     Stress2D st{z.sxx[e], z.syy[e], z.sxy[e], z.szz[e]};
     // Jaumann rotation of the stress by the zone's rigid rotation increment (counter-clockwise).
     const double w = 0.5 * (lyx - lxy) * dt;

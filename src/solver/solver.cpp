@@ -469,6 +469,24 @@ void Solver::record_histories() {
   }
 }
 
+double Solver::sample_load(const StageSpec& s) {
+  load_raw_ = group_load_y(s.load_group);
+  const double d = std::abs(group_displacement_y(s.load_group));
+  peak_raw_ = std::max(peak_raw_, load_raw_);
+  const double window = kLoadSmoothFraction * s.max_displacement;
+  if (load_smooth_at_ < 0 || !(window > 0)) {
+    load_smooth_ = load_raw_;
+  } else {
+    load_smooth_ += (load_raw_ - load_smooth_) * std::min(1.0, std::abs(d - load_smooth_at_) / window);
+  }
+  load_smooth_at_ = d;
+  if (load_smooth_ > peak_load_) {
+    peak_load_ = load_smooth_;
+    disp_at_peak_ = d;
+  }
+  return d;
+}
+
 StageResult Solver::run_stage(const StageSpec& s, std::int64_t budget, std::int64_t first_step) {
   StageResult r;
   r.name = s.name;
@@ -510,6 +528,9 @@ StageResult Solver::run_stage(const StageSpec& s, std::int64_t budget, std::int6
     step(measure);
     if (step_ % hist == 0) record_histories();
     if (!measure) continue;
+    // The load of a loading stage is sampled before `progress`, so that observers of this check (the
+    // loading monitor's peak snapshot, the progress line) see this check's load and peak.
+    const double d = s.kind == StageKind::Loading ? sample_load(s) : 0.0;
     if (progress) progress(s, *this);
     if (s.kind == StageKind::Equilibrium) {
       if (ratio_ < s.ratio_tolerance) {
@@ -517,21 +538,7 @@ StageResult Solver::run_stage(const StageSpec& s, std::int64_t budget, std::int6
         r.stop_reason = "equilibrium";
       }
     } else {
-      const double raw = group_load_y(s.load_group);
-      const double d = std::abs(group_displacement_y(s.load_group));
-      peak_raw_ = std::max(peak_raw_, raw);
-      const double window = kLoadSmoothFraction * s.max_displacement;
-      if (load_smooth_at_ < 0 || !(window > 0)) {
-        load_smooth_ = raw;
-      } else {
-        load_smooth_ += (raw - load_smooth_) * std::min(1.0, std::abs(d - load_smooth_at_) / window);
-      }
-      load_smooth_at_ = d;
       const double f = load_smooth_;
-      if (f > peak_load_) {
-        peak_load_ = f;
-        disp_at_peak_ = d;
-      }
       if (s.max_displacement > 0 && d >= s.max_displacement) {
         r.reached = true;
         r.stop_reason = "displacement limit";
