@@ -67,15 +67,20 @@ class ExactSum {
   bool finish_bounded(Communicator& comm, std::span<double> out);
   // Pass 2: add a term of quantity q (after agree_scale). Inline: it runs per gridpoint per step.
   void add(int q, double term) { acc_[q] += round_half_away(term * scale_[q]); }
+  // observe + add of every term, in one tight loop with the maximum and the integer sum in registers
+  // (the per-step damping sums: per-term member updates cost a load-store chain and the rounding
+  // branches mispredicted half the time). The same result as observe and add term by term.
+  void observe_and_add(int q, std::span<const double> terms);
   void finish(Communicator& comm, std::span<double> out);  // collective
  private:
   // std::llround without the library call: truncate, then step away from zero when the (exact)
-  // fractional part is at least one half. Out of range or NaN: llround itself.
+  // fractional part is at least one half, as 0/1 flags so that no branch depends on the data. Out of
+  // range or NaN: llround itself.
   static std::int64_t round_half_away(double x) {
-    if (!(x > -9.0e18 && x < 9.0e18)) return std::llround(x);
+    if (!(x > -9.0e18 && x < 9.0e18)) [[unlikely]] return std::llround(x);
     const auto i = static_cast<std::int64_t>(x);
     const double frac = x - static_cast<double>(i);  // exact: the fraction bits of x
-    return frac >= 0.5 ? i + 1 : (frac <= -0.5 ? i - 1 : i);
+    return i + static_cast<std::int64_t>(frac >= 0.5) - static_cast<std::int64_t>(frac <= -0.5);
   }
   int n_;
   double headroom_;

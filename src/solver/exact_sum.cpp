@@ -62,6 +62,19 @@ bool ExactSum::finish_bounded(Communicator& comm, std::span<double> out) {
   return true;
 }
 
+void ExactSum::observe_and_add(int q, std::span<const double> terms) {
+  double amax = amax_[q];
+  const double scale = scale_[q];
+  std::int64_t acc = acc_[q];
+  for (const double term : terms) {
+    const double a = term < 0 ? -term : term;
+    amax = a > amax ? a : amax;
+    acc += round_half_away(term * scale);
+  }
+  amax_[q] = amax;
+  acc_[q] = acc;
+}
+
 void ExactSum::finish(Communicator& comm, std::span<double> out) {
   comm.sum(std::span<std::int64_t>(acc_, n_));
   for (int q = 0; q < n_; ++q)

@@ -372,34 +372,31 @@ void Solver::compute_ratio_and_alpha(bool measure) {
   sums.scale_from_bound(damping_bound_);
   double* ta = term_a_.data();
   double* tb = term_b_.data();
+  const double alpha = alpha_;
+  const double* mass = inertial_mass_.data();
+  const double* vx = p.vx.data();
+  const double* vy = p.vy.data();
+  const double* fx = p.fx.data();
+  const double* fy = p.fy.data();
+  const std::uint8_t* fixv = p.fix.data();
   for (std::size_t i = 0; i < n; ++i) {
-    if (!owned(i)) continue;
-    const std::uint8_t fix = p.fix[i];
-    double num = 0, den = 0;  // damping power, |rate of change of kinetic energy|
-    const double mi = inertial_mass_[i];
-    if (!(fix & kFixX)) {
-      const double d = alpha_ * mi * p.vx[i] * p.vx[i];
-      num += d;
-      den += std::abs(p.vx[i] * p.fx[i] - d);
-    }
-    if (!(fix & kFixY)) {
-      const double d = alpha_ * mi * p.vy[i] * p.vy[i];
-      num += d;
-      den += std::abs(p.vy[i] * p.fy[i] - d);
-    }
-    ta[i] = num;
-    tb[i] = den;
-    sums.observe(0, num);
-    sums.observe(1, den);
-    sums.add(0, num);
-    sums.add(1, den);
+    // A fixed dof and a ghost gridpoint contribute a zero term: no change to the sums or maxima.
+    const std::uint8_t fix = fixv[i];
+    const double free_x = (fix & kFixX) ? 0.0 : 1.0, free_y = (fix & kFixY) ? 0.0 : 1.0;
+    const double own = owned(i) ? 1.0 : 0.0;
+    const double dx = alpha * mass[i] * vx[i] * vx[i];
+    const double dy = alpha * mass[i] * vy[i] * vy[i];
+    // damping power, |rate of change of kinetic energy|
+    ta[i] = own * (free_x * dx + free_y * dy);
+    tb[i] = own * (free_x * std::abs(vx[i] * fx[i] - dx) + free_y * std::abs(vy[i] * fy[i] - dy));
   }
+  sums.observe_and_add(0, std::span<const double>(ta, n));
+  sums.observe_and_add(1, std::span<const double>(tb, n));
   double out[2];
   if (!sums.finish_bounded(comm_, out)) {
     ++damping_resums_;
     sums.agree_scale(comm_);
     for (std::size_t i = 0; i < n; ++i) {
-      if (!owned(i)) continue;
       sums.add(0, ta[i]);
       sums.add(1, tb[i]);
     }
