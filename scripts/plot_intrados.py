@@ -7,9 +7,10 @@ history points p-4 ... p4 (intrados, 1/8 of the span apart) and p5 (extrados und
 RUN_DIR is an archdem-mpi output folder. Positions: the history gridpoints' x from the case file
 (--case, or RUN_DIR/../case.h5 as laid out by scripts/study.py), else the nominal fractions of the
 span (6.55 m) the description asks for. Displacements are those of the record nearest the peak of
-the loading stage (histories every `interval` steps), relative to the start of the loading stage.
+the loading stage (the smoothed-load peak of summary.json) (histories every `interval` steps), relative to the start of the loading stage.
 """
 import argparse
+import json
 import pathlib
 import re
 
@@ -61,7 +62,9 @@ def intrados_at_peak(run_dir, case_h5=None):
         # The loading stage resets displacements at its start (reset_displacements), so uy is already
         # relative to it; subtracting the first loading record removes the one-record lag.
         pts.append((k[3:], x, (uy[k][i_peak] - uy[k][i_start]) * 1e3))
-    return pts, float(pr[i_peak]) * 1e-3
+    summ = json.loads((run_dir / "summary.json").read_text())
+    peak_kn = summ.get("peak_load_kN")
+    return pts, float(peak_kn) if peak_kn is not None else float(pr[i_peak]) * 1e-3
 
 
 def main():

@@ -33,7 +33,15 @@ def loading_curve(run_dir):
     sel = step > start
     disp = -uy[sel] * 1e3
     load = load[sel]
-    peak = int(np.argmax(load)) if load.size else -1
+    # The peak is the run's: the smoothed-load peak of summary.json (docs/theory.md, "Peak load"), at
+    # the record nearest its displacement; the raw maximum only for runs without it.
+    d_peak = summ.get("displacement_at_peak_mm")
+    if not load.size:
+        peak = -1
+    elif d_peak is not None:
+        peak = int(np.argmin(np.abs(disp - d_peak)))
+    else:
+        peak = int(np.argmax(load))
     return disp, load, peak
 
 
@@ -51,8 +59,11 @@ def plot_runs(runs, out, title="", mark_reference=True):
             continue
         if not load.size:
             continue
-        line, = ax.plot(disp, load, lw=1.2, label=f"{label} ({load[peak]:.0f} kN)")
-        ax.plot(disp[peak], load[peak], "o", ms=4, color=line.get_color())
+        # Label and marker: the run's smoothed peak (summary.json), at its displacement.
+        summ = json.loads((pathlib.Path(d) / "summary.json").read_text())
+        pk = summ.get("peak_load_kN") or float(load[peak])
+        line, = ax.plot(disp, load, lw=1.2, label=f"{label} ({pk:.0f} kN)")
+        ax.plot(disp[peak], pk, "o", ms=4, color=line.get_color())
     if mark_reference:
         ax.axhline(EXPERIMENT_KN, color="k", ls="--", lw=0.9, label=f"experiment {EXPERIMENT_KN:.0f} kN")
         ax.axhline(PAPER_KN, color="0.5", ls=":", lw=0.9, label=f"paper, model 1 {PAPER_KN:.0f} kN")
