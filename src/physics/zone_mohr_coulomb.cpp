@@ -201,11 +201,6 @@ std::uint8_t mohr_coulomb_update(const ZoneLawConstants& k, const StrainIncremen
   const double half_diff = 0.5 * (t.xx - t.yy);
   // sqrt, not hypot: stresses are far from overflow and hypot's care costs a library call per zone.
   const double radius = std::sqrt(half_diff * half_diff + t.xy * t.xy);
-  double cos2 = 1.0, sin2 = 0.0;  // of the direction of the major in-plane stress b (any, if radius = 0)
-  if (radius > 0.0) {
-    cos2 = half_diff / radius;
-    sin2 = t.xy / radius;
-  }
   const Vec3 v_trial{centre - radius, centre + radius, t.zz};  // identities: 0 = a, 1 = b, 2 = zz
 
   // Sorted positions: minor (s1) and major (s3) identity.
@@ -227,6 +222,14 @@ std::uint8_t mohr_coulomb_update(const ZoneLawConstants& k, const StrainIncremen
   if (f_shear <= 0.0 && f_tension <= 0.0) {  // 3. elastic
     s = t;
     return kZoneElastic;
+  }
+
+  // Direction of the major in-plane stress b (any, if radius = 0), for rotating back; only here, past
+  // the elastic exit, because its two divisions cost as much as the rest of an elastic zone.
+  double cos2 = 1.0, sin2 = 0.0;
+  if (radius > 0.0) {
+    cos2 = half_diff / radius;
+    sin2 = t.xy / radius;
   }
 
   // 4. FLAC corner function: h <= 0 shear return, h > 0 tension return (h = 0 bisects the outward
