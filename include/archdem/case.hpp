@@ -75,6 +75,9 @@ struct CaseSpec {
   std::vector<HistorySpec> histories;
   std::int64_t history_interval = 100;  // steps between history records
   std::int64_t field_interval = 0;      // steps between field outputs (0 = end of each stage only)
+  // Fields also when the peak load of a loading stage first reaches each of these (N, full width,
+  // increasing; empty = none).
+  std::vector<double> field_loads;
 
   const GridpointGroup* group(const std::string& n) const {
     for (const auto& g : groups)

@@ -8,6 +8,7 @@
 #include <filesystem>
 #include <iostream>
 #include <limits>
+#include <set>
 #include <cmath>
 #include <string>
 #include <unistd.h>
@@ -318,12 +319,27 @@ int main(int argc, char** argv) {
     std::vector<double> times;
     const std::int64_t every = global.field_interval;
     std::int64_t next_field = every > 0 ? (s.steps() / every + 1) * every : -1;
+    double peak_before = s.peak_load();  // the restored peak at a restart, else 0
+    std::set<std::string> load_groups;
     s.progress = [&](const StageSpec& st, const Solver& sv) {
       if (writer && next_field > 0 && sv.steps() >= next_field) {
         groups.push_back("/fields/step_" + std::to_string(sv.steps()));
         times.push_back(sv.time());
         write_fields(*writer, d, comm, groups.back(), sv);
         next_field = (sv.steps() / every + 1) * every;
+      }
+      // Fields at chosen loads, the first time the running peak of a loading stage reaches each. The
+      // peak is global, so every rank decides alike; a name already written (the same load in a later
+      // loading stage) is not written again.
+      if (writer && st.kind == StageKind::Loading) {
+        for (std::size_t i : crossed_field_loads(global.field_loads, peak_before, sv.peak_load())) {
+          const std::string g = field_load_group(global.field_loads[i]);
+          if (!load_groups.insert(g).second) continue;
+          groups.push_back(g);
+          times.push_back(sv.time());
+          write_fields(*writer, d, comm, g, sv);
+        }
+        peak_before = sv.peak_load();
       }
       monitor.at_check(s, st);
       if (!root || quiet) return;

@@ -238,6 +238,7 @@ CaseSpec build_case(const BridgeDescription& d, BuildReport* report) {
   c.params = d.params;
   c.history_interval = d.history_interval;
   c.field_interval = d.field_interval;
+  c.field_loads = d.field_loads;
   c.histories.push_back({"step", HistoryKind::Step, "", -1});
   c.histories.push_back({"time", HistoryKind::Time, "", -1});
   c.histories.push_back({"unbalanced_ratio", HistoryKind::UnbalancedRatio, "", -1});

@@ -13,11 +13,12 @@ namespace archdem::build {
 namespace {
 
 // Physical dimension of a quantity: decides which unit suffixes a string value may carry.
-enum class Dim { Length, Stress, Stiffness, Density, Angle, Velocity, Acceleration, Dimensionless };
+enum class Dim { Length, Force, Stress, Stiffness, Density, Angle, Velocity, Acceleration, Dimensionless };
 
 const char* dim_si_unit(Dim d) {
   switch (d) {
     case Dim::Length: return "m";
+    case Dim::Force: return "N";
     case Dim::Stress: return "Pa";
     case Dim::Stiffness: return "Pa/m";
     case Dim::Density: return "kg/m3";
@@ -33,6 +34,7 @@ const char* dim_si_unit(Dim d) {
 const std::map<std::string, double>& units_of(Dim d) {
   static const std::map<Dim, std::map<std::string, double>> table = {
       {Dim::Length, {{"m", 1.0}, {"cm", 1e-2}, {"mm", 1e-3}}},
+      {Dim::Force, {{"N", 1.0}, {"kN", 1e3}, {"MN", 1e6}}},
       {Dim::Stress, {{"Pa", 1.0}, {"kPa", 1e3}, {"MPa", 1e6}, {"GPa", 1e9}}},
       {Dim::Stiffness, {{"Pa/m", 1.0}, {"kPa/m", 1e3}, {"MPa/m", 1e6}, {"GPa/m", 1e9}, {"N/m3", 1.0}}},
       {Dim::Density, {{"kg/m3", 1.0}, {"kg/m^3", 1.0}}},
@@ -82,17 +84,22 @@ class Table {
   std::optional<double> quantity_opt(const std::string& k, Dim d) {
     const toml::node* n = node(k);
     if (!n) return std::nullopt;
+    return quantity_of(*n, k, d);
+  }
+  // The same for one node (a value of key `k`, or an entry of its array): errors point at the node.
+  double quantity_of(const toml::node& n, const std::string& k, Dim d) const {
     double v = 0;
-    if (n->is_number()) {
-      v = n->value<double>().value();
-    } else if (n->is_string()) {
-      const std::string s = n->as_string()->get();
+    if (n.is_number()) {
+      v = n.value<double>().value();
+    } else if (n.is_string()) {
+      const std::string s = n.as_string()->get();
       std::istringstream in(s);
       std::string unit;
-      if (!(in >> v)) fail(k, "expected a number or \"value unit\" (" + std::string(dim_si_unit(d)) + "), got \"" + s + "\"");
+      if (!(in >> v))
+        fail_at(n.source(), k, "expected a number or \"value unit\" (" + std::string(dim_si_unit(d)) + "), got \"" + s + "\"");
       in >> unit;
       std::string rest;
-      if (in >> rest) fail(k, "unexpected text after the unit in \"" + s + "\"");
+      if (in >> rest) fail_at(n.source(), k, "unexpected text after the unit in \"" + s + "\"");
       if (unit.empty()) {
         // bare number in a string: accepted as SI
       } else {
@@ -101,14 +108,15 @@ class Table {
         if (it == u.end()) {
           std::string allowed;
           for (const auto& [name, f] : u) allowed += (allowed.empty() ? "" : ", ") + name;
-          fail(k, "wrong unit '" + unit + "' (expected " + (allowed.empty() ? "no unit" : allowed) + ")");
+          fail_at(n.source(), k, "wrong unit '" + unit + "' (expected " + (allowed.empty() ? "no unit" : allowed) + ")");
         }
         v *= it->second;
       }
     } else {
-      fail(k, std::string("wrong type: expected a number") + (d == Dim::Dimensionless ? "" : " or a \"value unit\" string"));
+      fail_at(n.source(), k,
+              std::string("wrong type: expected a number") + (d == Dim::Dimensionless ? "" : " or a \"value unit\" string"));
     }
-    if (!std::isfinite(v)) fail(k, "not a finite number");
+    if (!std::isfinite(v)) fail_at(n.source(), k, "not a finite number");
     return v;
   }
   double quantity(const std::string& k, Dim d) {
@@ -576,6 +584,24 @@ BridgeDescription parse_description(const std::string& text, const std::string& 
     std::int64_t fv = ht->integer("field_interval", 0);
     if (fv < 0) ht->fail("field_interval", "must not be negative");
     d.field_interval = fv;
+    if (const toml::node* fl = ht->node("field_loads")) {
+      // Loads at which to write fields: full width (as the platen load histories), increasing so
+      // that each is a distinct moment of the loading.
+      const toml::array* arr = fl->as_array();
+      if (!arr) ht->fail("field_loads", "wrong type: expected an array of loads such as [\"100 kN\", \"200 kN\"]");
+      for (std::size_t i = 0; i < arr->size(); ++i) {
+        const toml::node& item = (*arr)[i];
+        const std::string key = "field_loads[" + std::to_string(i) + "]";
+        const double v = ht->quantity_of(item, key, Dim::Force);
+        if (!(v > 0)) ht->fail_at(item.source(), key, "must be positive (got " + Table::fmt(v) + " N)");
+        if (!d.field_loads.empty() && !(v > d.field_loads.back()))
+          ht->fail_at(item.source(), key, "loads must be strictly increasing (" + Table::fmt(v) + " N after " +
+                                              Table::fmt(d.field_loads.back()) + " N)");
+        d.field_loads.push_back(v);
+      }
+      if (!d.field_loads.empty() && !d.platen.present)
+        ht->fail("field_loads", "field loads are platen loads: they need a [platen]");
+    }
     d.platen_histories = ht->boolean("platen", d.platen.present);
     if (d.platen_histories && !d.platen.present) ht->fail("platen", "platen histories need a [platen]");
     if (const toml::node* pn = ht->node("point")) {

@@ -98,6 +98,7 @@ struct BridgeDescription {
   std::vector<PointDescription> points;
   std::int64_t history_interval = 100;
   std::int64_t field_interval = 0;
+  std::vector<double> field_loads;  // N, full width, strictly increasing (empty = none)
   SolverParams params;
   double rounding = 0;       // m, 0 = default rule (docs/case-format.md)
 

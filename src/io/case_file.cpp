@@ -176,6 +176,8 @@ void write_contents(const CaseSpec& c, Writer& w) {
   w.attr(f, "gravity_y", m.gravity_y);
   w.attr<std::int64_t>(f, "history_interval", c.history_interval);
   w.attr<std::int64_t>(f, "field_interval", c.field_interval);
+  // Optional (absent = none), so cases written before it existed read unchanged: no version bump.
+  if (!c.field_loads.empty()) w.dataset(f, "field_loads", c.field_loads);
   {
     auto g = w.group(f, "gridpoints");
     w.dataset(g, "gid", m.gp.gid);
@@ -399,6 +401,7 @@ CaseSpec read_contents(const Reader& r) {
   m.gravity_y = r.attr<double>(f, "/", "gravity_y");
   c.history_interval = r.attr<std::int64_t>(f, "/", "history_interval");
   c.field_interval = r.attr<std::int64_t>(f, "/", "field_interval");
+  c.field_loads = r.dataset<double>("/field_loads", -1, 1, true);
 
   // Gridpoints: the row count of gid sets the size of the others.
   auto gid = r.dataset<std::int64_t>("/gridpoints/gid");
@@ -653,6 +656,13 @@ void validate_case(const CaseSpec& c) {
   finite_one("/@gravity_y", m.gravity_y);
   if (c.history_interval <= 0) bad("/@history_interval", "must be positive");
   if (c.field_interval < 0) bad("/@field_interval", "must not be negative");
+  finite_all("/field_loads", c.field_loads);
+  for (std::size_t i = 0; i < c.field_loads.size(); ++i) {
+    if (!(c.field_loads[i] > 0)) bad("/field_loads", "entry " + std::to_string(i) + " must be positive (N, full width)");
+    if (i > 0 && !(c.field_loads[i] > c.field_loads[i - 1]))
+      bad("/field_loads", "entry " + std::to_string(i) + " must be larger than entry " + std::to_string(i - 1) +
+                              " (strictly increasing)");
+  }
 
   // Gridpoints.
   const auto& g = m.gp;

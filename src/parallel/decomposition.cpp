@@ -310,6 +310,7 @@ void Decomposition::build_local(const Contacts& carry) {
   local_.stages = global_.stages;
   local_.history_interval = global_.history_interval;
   local_.field_interval = global_.field_interval;
+  local_.field_loads = global_.field_loads;
   if (local_.groups.size() != global_.groups.size()) local_.groups.resize(global_.groups.size());
   for (std::size_t k = 0; k < global_.groups.size(); ++k) {
     local_.groups[k].name = global_.groups[k].name;

@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdio>
 #include <tuple>
 
 #define OMPI_SKIP_MPICXX 1
@@ -164,6 +165,19 @@ void write_fields(ResultsWriter& w, Decomposition& d, MpiCommunicator& comm, con
   }
   w.set_attribute(group, "step", static_cast<double>(s.steps()));
   w.set_attribute(group, "time", s.time());
+}
+
+std::vector<std::size_t> crossed_field_loads(const std::vector<double>& loads, double peak_before, double peak_now) {
+  std::vector<std::size_t> out;
+  for (std::size_t i = 0; i < loads.size(); ++i)
+    if (peak_before < loads[i] && loads[i] <= peak_now) out.push_back(i);
+  return out;
+}
+
+std::string field_load_group(double load) {
+  char buf[64];
+  std::snprintf(buf, sizeof buf, "/fields/load_%.6gkN", load * 1e-3);
+  return buf;
 }
 
 }  // namespace archdem

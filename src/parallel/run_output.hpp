@@ -3,6 +3,7 @@
 #include <array>
 #include <cstdint>
 #include <string>
+#include <vector>
 
 namespace archdem {
 
@@ -35,5 +36,13 @@ void write_mesh(ResultsWriter& w, Decomposition& d);
 // attributes step and time.
 void write_fields(ResultsWriter& w, Decomposition& d, MpiCommunicator& comm, const std::string& group,
                   const Solver& s);
+
+// Field loads (`field_loads` of the case, N, increasing) to write at this ratio check: the indices i
+// with peak_before < loads[i] <= peak_now, where peak_now is the loading stage's running peak and
+// peak_before its value at the previous check (or as restored at a restart, so that a restarted run
+// does not write again the loads passed before its checkpoint).
+std::vector<std::size_t> crossed_field_loads(const std::vector<double>& loads, double peak_before, double peak_now);
+// The field group of a field load: "/fields/load_100kN" for 1e5 N (kN, 6 significant digits).
+std::string field_load_group(double load);
 
 }  // namespace archdem

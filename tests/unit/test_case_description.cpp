@@ -395,3 +395,37 @@ TEST(BridgeGenerator, BareRingHasNoFillJoints) {
   for (auto k : c.model.blocks.kind) EXPECT_TRUE(k == BlockKind::Voussoir || k == BlockKind::Abutment);
   EXPECT_EQ(c.group("platen_top"), nullptr);
 }
+
+// field_loads: loads with units, full width, in N; the builder passes them to the case.
+TEST(CaseDescription, FieldLoadsParseWithUnits) {
+  const auto text = kSmall + "\n[histories]\nfield_loads = [\"100 kN\", \"0.25 MN\", 300000]\n";
+  const auto d = parse_description(text, "small.toml");
+  ASSERT_EQ(d.field_loads.size(), 3u);
+  EXPECT_DOUBLE_EQ(d.field_loads[0], 1e5);
+  EXPECT_DOUBLE_EQ(d.field_loads[1], 2.5e5);
+  EXPECT_DOUBLE_EQ(d.field_loads[2], 3e5);  // a bare number is SI (N)
+  EXPECT_TRUE(parse_description(kSmall, "small.toml").field_loads.empty());  // default: none
+}
+
+TEST(CaseDescription, BadFieldLoadsNameTheEntry) {
+  // Negative, not increasing, wrong unit, wrong type: each names the entry (line and key).
+  auto text = kSmall + "\n[histories]\nfield_loads = [\"100 kN\", \"-50 kN\"]\n";
+  auto msg = error_of(text);
+  EXPECT_NE(msg.find("bad.toml:" + std::to_string(line_of(text, "field_loads =")) + ":"), std::string::npos) << msg;
+  EXPECT_NE(msg.find("'histories.field_loads[1]'"), std::string::npos) << msg;
+  EXPECT_NE(msg.find("positive"), std::string::npos) << msg;
+
+  msg = error_of(kSmall + "\n[histories]\nfield_loads = [\"200 kN\", \"100 kN\"]\n");
+  EXPECT_NE(msg.find("'histories.field_loads[1]'"), std::string::npos) << msg;
+  EXPECT_NE(msg.find("strictly increasing"), std::string::npos) << msg;
+  msg = error_of(kSmall + "\n[histories]\nfield_loads = [\"100 kN\", \"100 kN\"]\n");  // equal: not increasing
+  EXPECT_NE(msg.find("strictly increasing"), std::string::npos) << msg;
+
+  msg = error_of(kSmall + "\n[histories]\nfield_loads = [\"100 kPa\"]\n");
+  EXPECT_NE(msg.find("'histories.field_loads[0]'"), std::string::npos) << msg;
+  EXPECT_NE(msg.find("wrong unit"), std::string::npos) << msg;
+
+  msg = error_of(kSmall + "\n[histories]\nfield_loads = \"100 kN\"\n");
+  EXPECT_NE(msg.find("'histories.field_loads'"), std::string::npos) << msg;
+  EXPECT_NE(msg.find("wrong type"), std::string::npos) << msg;
+}

@@ -89,7 +89,10 @@ void expect_rejected(const std::string& path, const std::string& dataset, const 
 }  // namespace
 
 TEST(CaseFile, RoundTripGivesTheIdenticalModel) {
-  CaseSpec a = default_case();
+  auto desc = build::parse_description_file(kCases + "/prestwood-default.toml");
+  desc.field_loads = {1e5, 2.5e5};  // the builder passes them on, the file carries them
+  CaseSpec a = build::build_case(desc);
+  EXPECT_EQ(a.field_loads, desc.field_loads);
   a.params.zone_formulation = ZoneFormulation::ConstantStrain;  // not the default: the file must carry it
   const std::string p = temp_path("roundtrip.h5");
   write_case(a, p);
@@ -198,6 +201,7 @@ TEST(CaseFile, RoundTripGivesTheIdenticalModel) {
   }
   EXPECT_EQ(a.history_interval, b.history_interval);
   EXPECT_EQ(a.field_interval, b.field_interval);
+  EXPECT_EQ(a.field_loads, b.field_loads);
   EXPECT_EQ(a.params.timestep_factor, b.params.timestep_factor);
   EXPECT_EQ(a.params.damping, b.params.damping);
   EXPECT_EQ(a.params.local_damping, b.params.local_damping);
@@ -446,4 +450,40 @@ TEST(CaseFile, RejectsExtentsTheFileCannotHold) {
   };
   expect_rejected(corrupted("huge.h5", declare(hsize_t(1) << 40)), "/blocks/ring_gp", "more than a case can have");
   expect_rejected(corrupted("unstored.h5", declare(5000000)), "/blocks/ring_gp", "stores only 0 bytes");
+}
+
+TEST(CaseFile, FieldLoadsAreOptionalAndValidated) {
+  // A case without field loads has no /field_loads dataset (files written before it existed look the
+  // same) and reads back with none.
+  {
+    hid_t f = H5Fopen(good_file().c_str(), H5F_ACC_RDONLY, H5P_DEFAULT);
+    ASSERT_GE(f, 0);
+    EXPECT_EQ(H5Lexists(f, "/field_loads", H5P_DEFAULT), 0);
+    H5Fclose(f);
+    EXPECT_TRUE(read_case(good_file()).field_loads.empty());
+  }
+  // An empty dataset also means none.
+  {
+    const std::string p = corrupted("field_loads_empty.h5", [](hid_t f) {
+      replace_dataset(f, "/field_loads", H5T_NATIVE_DOUBLE, std::vector<double>{});
+    });
+    EXPECT_TRUE(read_case(p).field_loads.empty());
+    std::filesystem::remove(p);
+  }
+  expect_rejected(corrupted("field_loads_negative.h5",
+                            [](hid_t f) { replace_dataset(f, "/field_loads", H5T_NATIVE_DOUBLE, std::vector<double>{1e5, -2e5}); }),
+                  "/field_loads", "entry 1 must be positive");
+  expect_rejected(corrupted("field_loads_order.h5",
+                            [](hid_t f) { replace_dataset(f, "/field_loads", H5T_NATIVE_DOUBLE, std::vector<double>{2e5, 1e5}); }),
+                  "/field_loads", "strictly increasing");
+  expect_rejected(corrupted("field_loads_nan.h5",
+                            [](hid_t f) {
+                              replace_dataset(f, "/field_loads", H5T_NATIVE_DOUBLE,
+                                              std::vector<double>{1e5, std::numeric_limits<double>::quiet_NaN()});
+                            }),
+                  "/field_loads", "not finite");
+  // In memory too: write_case refuses what read_case would.
+  CaseSpec c = read_case(good_file());
+  c.field_loads = {3e5, 3e5};
+  EXPECT_THROW(validate_case(c), InputError);
 }
