@@ -267,11 +267,13 @@ DetectionReport detect_contacts_with_cell(Model& m, bool initial, double cell_si
     double l = 0;
     if (facing[i].prev) l += 0.5 * (edge_length(pp) - 0.5 * covered(f.a, f.b, pp));
     if (facing[i].next) l += 0.5 * (edge_length(f.ka) - 0.5 * covered(f.a, f.b, f.ka));
-    if (!facing[i].prev && !facing[i].next && f.g.gap <= tol) {
-      // A lone corner touching B (only the corner point, e.g. a corner pressed onto a face): give it
-      // the tributary of half its shorter adjacent edge so that it can carry load. Lone corners that
-      // do not touch (near a junction of three blocks, or approaching) get no length until a later
-      // detection finds them closed (docs/theory-contacts.md, "Lengths").
+    if (!facing[i].prev && !facing[i].next) {
+      // A lone corner (only the corner point faces B, e.g. a corner pressed onto a face or nearing one):
+      // the tributary of half its shorter adjacent edge, touching or not. Apart and unbonded it carries
+      // nothing (no tension, gap_ref = 0); once it closes it must push at once: with length 0 it sank into
+      // B with no force until the next detection, up to the remap distance (d/4 per block), then met the
+      // whole overlap in one step (impulses of 0.5-0.9 MN/m at the ring-fill interface of the Voronoi
+      // cases; docs/theory-contacts.md section 3).
       l = 0.5 * std::min(edge_length(pp), edge_length(f.ka));
     }
     length[i] = l;

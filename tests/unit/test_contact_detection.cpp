@@ -4,6 +4,7 @@
 // independence of the bin size (against a brute-force search).
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <array>
 #include <cmath>
 #include <map>
@@ -12,6 +13,7 @@
 #include <vector>
 
 #include "archdem/contact_detection.hpp"
+#include "archdem/kernels.hpp"
 #include "archdem/model.hpp"
 #include "contact/contact_geometry.hpp"
 
@@ -509,9 +511,9 @@ TEST(ContactDetection, DeterministicSortedOrderAndBinSizeIndependence) {
   }
 }
 
-TEST(ContactDetection, LoneCornerOnAFaceGetsALengthOnlyWhenTouching) {
-  // A square standing on one corner on B's top face: only the corner touches, its edges leave B at
-  // 45 deg. Touching: half the shorter adjacent edge; a little above the face: no length.
+TEST(ContactDetection, LoneCornerOnAFaceGetsALengthTouchingOrNot) {
+  // A square standing on one corner on B's top face: only the corner faces B, its edges leave B at
+  // 45 deg. Touching or a little above the face: half the shorter adjacent edge (0.2 / 2).
   const double d = 0.01, s = 0.2 / std::sqrt(2.0);
   for (double lift : {0.0, 0.5 * d}) {
     Model m = empty_model(d);
@@ -522,6 +524,33 @@ TEST(ContactDetection, LoneCornerOnAFaceGetsALengthOnlyWhenTouching) {
     const Index i = find_contact(m, m.blocks.ring_gp[m.blocks.ring_offset[A]], B);
     ASSERT_GE(i, 0);
     EXPECT_NEAR(m.contacts.gap[i], lift, kGeomTol);
-    EXPECT_NEAR(m.contacts.length[i], lift == 0.0 ? 0.1 : 0.0, kGeomTol);
+    EXPECT_NEAR(m.contacts.length[i], 0.1, kGeomTol);
   }
+}
+
+TEST(ContactDetection, LoneCornerThatClosesBetweenDetectionsPushes) {
+  // The same square detected 0.5 d above the face (apart: no force), then moved 0.6 d down without a
+  // re-detection (within the remap distance of two blocks moving towards each other): the corner is
+  // 0.1 d into B and must push with kn * overlap * L at once. With length 0 for a lone corner that was
+  // apart at the detection (the defect fixed in session 3) it sank in with no force.
+  const double d = 0.01, s = 0.2 / std::sqrt(2.0), lift = 0.5 * d, sink = 0.6 * d;
+  Model m = empty_model(d);
+  const Index B = add_block(m, rect(0, 0, 1, 1));
+  const Index A = add_block(m, {{0.5, 1 + lift}, {0.5 + s, 1 + lift + s}, {0.5, 1 + lift + 2 * s}, {0.5 - s, 1 + lift + s}});
+  detect_contacts(m, true);
+  const Index corner = m.blocks.ring_gp[m.blocks.ring_offset[A]];
+  const Index i = find_contact(m, corner, B);
+  ASSERT_GE(i, 0);
+  contact_forces(m, 1e-6, {});
+  EXPECT_EQ(m.contacts.fn[i], 0.0);  // apart, unbonded: nothing
+  translate(m, A, 0.0, -sink);
+  update_contact_geometry(m);
+  std::fill(m.gp.fx.begin(), m.gp.fx.end(), 0.0);
+  std::fill(m.gp.fy.begin(), m.gp.fy.end(), 0.0);
+  contact_forces(m, 1e-6, {});
+  const double overlap = sink - lift, expected = m.joint_materials[0].kn * overlap * 0.1;
+  EXPECT_NEAR(m.contacts.gap[i], -overlap, 1e-12);
+  // Exact up to round-off of the gap (1e-12 m of 1e-3 m).
+  EXPECT_NEAR(m.contacts.fn[i], expected, 1e-8 * expected);
+  EXPECT_NEAR(m.gp.fy[corner], expected, 1e-8 * expected);  // pushes A up
 }
