@@ -261,6 +261,7 @@ DetectionReport detect_contacts_with_cell(Model& m, bool initial, double cell_si
     return std::hypot(m.gp.x[g1] - m.gp.x[g0], m.gp.y[g1] - m.gp.y[g0]);
   };
   std::vector<double> length(found.size(), 0.0);
+  std::vector<char> lone(found.size(), 0);
   for (std::size_t i = 0; i < found.size(); ++i) {
     const auto& f = found[i];
     const Index pp = ring.prev(m, f.ka);
@@ -275,6 +276,7 @@ DetectionReport detect_contacts_with_cell(Model& m, bool initial, double cell_si
       // whole overlap in one step (impulses of 0.5-0.9 MN/m at the ring-fill interface of the Voronoi
       // cases; docs/theory-contacts.md section 3).
       l = 0.5 * std::min(edge_length(pp), edge_length(f.ka));
+      lone[i] = 1;
     }
     length[i] = l;
   }
@@ -334,11 +336,13 @@ DetectionReport detect_contacts_with_cell(Model& m, bool initial, double cell_si
       if (!absorbed[i]) {
         found[w] = found[i];
         length[w] = length[i];
+        lone[w] = lone[i];
         twin_of[w] = twin_of[i];
         ++w;
       }
     found.resize(w);
     length.resize(w);
+    lone.resize(w);
     twin_of.resize(w);
   }
 
@@ -396,6 +400,8 @@ DetectionReport detect_contacts_with_cell(Model& m, bool initial, double cell_si
       c.failed[i] = bonded ? 0 : 1;
       ++rep.created;
     }
+    // Geometry, not history: a kept contact's lone bit is that of this detection.
+    c.state[i] = static_cast<std::uint8_t>(lone[i] ? (c.state[i] | kContactLone) : (c.state[i] & ~kContactLone));
   }
   rep.contacts = static_cast<Index>(found.size());
   rep.deleted = static_cast<Index>(old.size()) - rep.kept;

@@ -442,17 +442,35 @@ TEST_P(ConformingAssembly, IsStressFreeAndLengthsAddUp) {
     }
   }
   EXPECT_GT(flat, 0);
-  // Every joint once.
-  for (const auto& [pair, len] : joints)
-    EXPECT_NEAR(pair_length(m, pair.first, pair.second), len, 1e-12 * len) << pair.first << "-" << pair.second;
+  // Every joint once, over the contacts of corners that face the other block. Lone corners (no facing
+  // edge) apart from B near a joint end or a junction carry a length for when they close but no force
+  // as built: they are left out of the sum and checked below.
+  auto is_lone_apart = [&](std::size_t i) { return (m.contacts.state[i] & kContactLone) && m.contacts.gap[i] > kGeomTol; };
+  Model forces = m;
+  contact_forces(forces, 1e-6, {});
+  for (const auto& [pair, len] : joints) {
+    double sum = 0;
+    for (std::size_t i = 0; i < m.contacts.size(); ++i) {
+      const Index a = std::min(m.contacts.block_a[i], m.contacts.block_b[i]);
+      const Index b = std::max(m.contacts.block_a[i], m.contacts.block_b[i]);
+      if (std::make_pair(a, b) == pair && !is_lone_apart(i)) sum += m.contacts.length[i];
+    }
+    EXPECT_NEAR(sum, len, 1e-12 * len) << pair.first << "-" << pair.second;
+  }
   // Blocks that share no joint may still be within d near a junction (joint ends of two rows close
-  // together), but such contacts are open and have no length.
+  // together), but such contacts are lone corners, open, and carry nothing.
+  for (std::size_t i = 0; i < m.contacts.size(); ++i) {
+    const Index a = std::min(m.contacts.block_a[i], m.contacts.block_b[i]);
+    const Index b = std::max(m.contacts.block_a[i], m.contacts.block_b[i]);
+    if (!is_lone_apart(i)) continue;
+    EXPECT_EQ(forces.contacts.fn[i], 0.0) << a << "-" << b;
+    EXPECT_EQ(forces.contacts.fs[i], 0.0) << a << "-" << b;
+  }
   for (std::size_t i = 0; i < m.contacts.size(); ++i) {
     const Index a = std::min(m.contacts.block_a[i], m.contacts.block_b[i]);
     const Index b = std::max(m.contacts.block_a[i], m.contacts.block_b[i]);
     if (joints.count({a, b})) continue;
-    EXPECT_EQ(m.contacts.length[i], 0.0) << a << "-" << b;
-    EXPECT_GT(m.contacts.gap[i], 0.0) << a << "-" << b;
+    EXPECT_TRUE(is_lone_apart(i)) << a << "-" << b;
   }
 }
 
@@ -525,6 +543,7 @@ TEST(ContactDetection, LoneCornerOnAFaceGetsALengthTouchingOrNot) {
     ASSERT_GE(i, 0);
     EXPECT_NEAR(m.contacts.gap[i], lift, kGeomTol);
     EXPECT_NEAR(m.contacts.length[i], 0.1, kGeomTol);
+    EXPECT_TRUE(m.contacts.state[i] & kContactLone);
   }
 }
 
