@@ -46,6 +46,21 @@ const double kCosFlatTurn = std::cos(kFlatTurn);  // once, not a guarded static 
   return a.k < b.k;
 }
 
+// Vertex normal: normalised n0 + n1 (the outward normals of the incoming and outgoing edge); at a
+// spike (the edges fold back) there is no meaningful average and n0 is taken.
+inline void vertex_normal(double n0x, double n0y, double n1x, double n1y, double& nx, double& ny) {
+  const double sx = n0x + n1x, sy = n0y + n1y;
+  const double sl = std::sqrt(sx * sx + sy * sy);
+  if (sl > 1e-12) {
+    const double inv = 1.0 / sl;
+    nx = sx * inv;
+    ny = sy * inv;
+  } else {
+    nx = n0x;
+    ny = n0y;
+  }
+}
+
 [[gnu::always_inline]] inline void offer(Closest& best, const Closest& cand, double max_dist) {
   if (cand.dist <= max_dist && better(cand, best)) best = cand;
 }
@@ -85,8 +100,7 @@ const double kCosFlatTurn = std::cos(kFlatTurn);  // once, not a guarded static 
       c.nx = wx / rho;
       c.ny = wy / rho;
     } else {
-      c.nx = v.nx;
-      c.ny = v.ny;
+      vertex_normal(v.n0x, v.n0y, v.n1x, v.n1y, c.nx, c.ny);  // not stored for rounded vertices
     }
     c.cx = v.cx;
     c.cy = v.cy;
@@ -154,17 +168,6 @@ void round_vertex(const Model& m, Index b, Index k, double d, Vertex& v) {
     n1x = n0x;
     n1y = n0y;
   }
-  const double sx = n0x + n1x, sy = n0y + n1y;
-  const double sl = std::sqrt(sx * sx + sy * sy);
-  double nx, ny;
-  if (sl > 1e-12) {
-    const double inv = 1.0 / sl;
-    nx = sx * inv;
-    ny = sy * inv;
-  } else {  // a spike (edges fold back): no meaningful average
-    nx = n0x;
-    ny = n0y;
-  }
   bool rounded = false;
   double dt = 0.0, cx = 0.0, cy = 0.0, r = 0.0;
   if (l0 > 0 && l1 > 0) {
@@ -183,6 +186,10 @@ void round_vertex(const Model& m, Index b, Index k, double d, Vertex& v) {
       cy = y + dt * t1y - r * n1y;
     }
   }
+  // The vertex normal is the feature normal of an unrounded vertex only (and of the centre of a
+  // degenerate arc, vertex_normal there): a rounded vertex skips its square root and division.
+  double nx = 0.0, ny = 0.0;
+  if (!rounded) vertex_normal(n0x, n0y, n1x, n1y, nx, ny);
   v.x = x;
   v.y = y;
   v.n0x = n0x;

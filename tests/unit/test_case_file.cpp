@@ -456,11 +456,16 @@ TEST(CaseFile, FieldLoadsAreOptionalAndValidated) {
   // A case without field loads has no /field_loads dataset (files written before it existed look the
   // same) and reads back with none.
   {
-    hid_t f = H5Fopen(good_file().c_str(), H5F_ACC_RDONLY, H5P_DEFAULT);
+    // The default Prestwood case asks for field loads (the paper's Figure 12): clear them here.
+    CaseSpec c = default_case();
+    c.field_loads.clear();
+    const std::string p = temp_path("no_field_loads.h5");
+    write_case(c, p);
+    hid_t f = H5Fopen(p.c_str(), H5F_ACC_RDONLY, H5P_DEFAULT);
     ASSERT_GE(f, 0);
     EXPECT_EQ(H5Lexists(f, "/field_loads", H5P_DEFAULT), 0);
     H5Fclose(f);
-    EXPECT_TRUE(read_case(good_file()).field_loads.empty());
+    EXPECT_TRUE(read_case(p).field_loads.empty());
   }
   // An empty dataset also means none.
   {
