@@ -223,3 +223,54 @@ TEST(Prestwood, DensityScalingKeepsTheCoarsePeakLoad) {
   const double steps = json_number(json, "steps");
   EXPECT_LT(steps, 0.7 * 613310) << "scaling to 1.8x the real step must save steps";
 }
+
+// A Voronoi fill (tests/regression/prestwood-voronoi-regression.toml: the bridge with elastic Voronoi
+// cells of 50 cm, model 3, zones 0.2 m, platen at 2.5 mm/s, stop at 25 mm or a 20 % load drop), one
+// rank, about 690 000 steps (90 s here). It guards the cell-joint contacts and, above all, that the load
+// curve of a Voronoi fill carries no impulses: until the lone-corner fix (session 3, docs/theory-
+// contacts.md section 3) corners that were apart at a detection sank into the faces with no force and
+// met the whole overlap in one step, which put spikes on the load (on this case a largest sample 1.18x
+// the 1-mm-mean peak; on the 30 cm cells at 1 mm/s 2990 kN against a 240 kN curve).
+// Reference: this file's own run on main after that fix (serial, Release, GCC 12): smoothed peak
+// 246.0 kN at 12.6 mm (raw 300.3 at the start-up transient), 1-mm-mean peak 239.8 kN, largest load
+// sample past 0.1 mm of travel 259.4 kN (1.08x), hinges at the end 5 e, 19 i, 28 e, 38 i.
+TEST(Prestwood, VoronoiFillCollapseWithoutImpulses) {
+  namespace fs = std::filesystem;
+  const fs::path dir = fs::path(ARCHDEM_BINARY_DIR) / "regression-prestwood-voronoi";
+  fs::remove_all(dir);
+  fs::create_directories(dir);
+  RegressionRun r;
+  run_description(fs::path(ARCHDEM_SOURCE_DIR) / "tests/regression/prestwood-voronoi-regression.toml", dir, r);
+  if (HasFatalFailure()) return;
+  const std::string& json = r.json;
+  const auto& load = r.load;
+  const auto& uy = r.uy;
+  const std::size_t first = r.first;
+  // Bands as for the block case above (deterministic run; the bands absorb compiler round-off through
+  // the contact chatter): 5 % on the smoothed peak, 3 % on the 1-mm mean.
+  EXPECT_NEAR(json_number(json, "peak_load_kN"), 246.0, 0.05 * 246.0);
+  const double mean_peak = smoothed_peak_kN(load, uy, first, 1e-3);
+  EXPECT_NEAR(mean_peak, 239.8, 0.03 * 239.8);
+  // No impulses: past the first 0.1 mm of travel (the start-up transient of the prescribed velocity),
+  // no load sample above 1.15x the 1-mm-mean peak (measured 1.08; 1.18 with the lone-corner defect).
+  double largest = 0;
+  for (std::size_t k = first; k < load.size(); ++k)
+    if (uy[first] - uy[k] > 1e-4) largest = std::max(largest, load[k] * 1e-3);
+  EXPECT_LE(largest, 1.15 * mean_peak) << "a load impulse of " << largest << " kN on a " << mean_peak << " kN curve";
+  {  // peak passed: the last millimetre at least 5 % below the smoothed peak (measured 226.2 kN, -8 %)
+    double sum = 0;
+    int n = 0;
+    for (std::size_t k = load.size(); k-- > first && uy[k] - uy.back() < 1e-3;) { sum += load[k]; ++n; }
+    ASSERT_GT(n, 0);
+    EXPECT_LT(sum / n * 1e-3, 0.95 * json_number(json, "peak_load_kN")) << "the load has not fallen after the peak";
+  }
+  // Four hinges alternating at the end, one of them under or next to the platen.
+  const auto mech = json_hinges(json, "hinges");
+  std::string list;
+  for (const auto& h : mech) list += std::to_string(h.joint) + h.face.substr(0, 1) + "@" + std::to_string(h.x) + " ";
+  EXPECT_EQ(mech.size(), 4u) << list;
+  for (std::size_t k = 1; k < mech.size(); ++k) EXPECT_NE(mech[k].face, mech[k - 1].face) << list;
+  bool near = false;
+  for (const auto& h : mech) near = near || std::abs(h.x - kPlatenX) <= kNearPlaten;
+  EXPECT_TRUE(near) << "no hinge within " << kNearPlaten << " m of the platen: " << list;
+}
