@@ -235,16 +235,14 @@ TEST(Prestwood, DensityScalingKeepsTheCoarsePeakLoad) {
 // 246.0 kN at 12.6 mm (raw 300.3 at the start-up transient), 1-mm-mean peak 239.8 kN, largest load
 // sample past 0.1 mm of travel 259.4 kN (1.08x), hinges at the end 5 e, 19 i, 28 e, 38 i.
 TEST(Prestwood, VoronoiFillCollapseWithoutImpulses) {
-  namespace fs = std::filesystem;
-  const fs::path dir = fs::path(ARCHDEM_BINARY_DIR) / "regression-prestwood-voronoi";
-  fs::remove_all(dir);
-  fs::create_directories(dir);
+  const std::filesystem::path dir = std::filesystem::path(ARCHDEM_BINARY_DIR) / "regression-prestwood-voronoi";
+  std::filesystem::remove_all(dir);
+  std::filesystem::create_directories(dir);
   RegressionRun r;
-  run_description(fs::path(ARCHDEM_SOURCE_DIR) / "tests/regression/prestwood-voronoi-regression.toml", dir, r);
+  run_description(std::string(ARCHDEM_SOURCE_DIR) + "/tests/regression/prestwood-voronoi-regression.toml", dir, r);
   if (HasFatalFailure()) return;
+  const std::vector<double>&load = r.load, &uy = r.uy;
   const std::string& json = r.json;
-  const auto& load = r.load;
-  const auto& uy = r.uy;
   const std::size_t first = r.first;
   // Bands as for the block case above (deterministic run; the bands absorb compiler round-off through
   // the contact chatter): 5 % on the smoothed peak, 3 % on the 1-mm mean.
