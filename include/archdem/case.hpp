@@ -58,6 +58,7 @@ enum class HistoryKind : std::uint8_t {
   UnbalancedRatio = 6,
   Time = 7,
   Step = 8,
+  DampingAlpha = 9,     // mass-proportional damping coefficient alpha of the step, 1/s
 };
 
 struct HistorySpec {

@@ -242,6 +242,8 @@ CaseSpec build_case(const BridgeDescription& d, BuildReport* report) {
   c.histories.push_back({"step", HistoryKind::Step, "", -1});
   c.histories.push_back({"time", HistoryKind::Time, "", -1});
   c.histories.push_back({"unbalanced_ratio", HistoryKind::UnbalancedRatio, "", -1});
+  // The adaptive damping coefficient: a rise of the load with a rise of alpha is damping, not strength.
+  c.histories.push_back({"damping_alpha", HistoryKind::DampingAlpha, "", -1});
   if (d.platen_histories) {
     c.histories.push_back({"platen_reaction", HistoryKind::GroupReactionY, "platen_top", -1});
     c.histories.push_back({"platen_uy", HistoryKind::GroupDisplacementY, "platen_top", -1});

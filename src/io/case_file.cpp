@@ -515,7 +515,7 @@ CaseSpec read_contents(const Reader& r) {
       HistorySpec h;
       h.name = r.sattr(hg, p, "name");
       h.kind = enum_from<HistoryKind>(r, p + "@kind", r.attr<std::uint8_t>(hg, p, "kind"),
-                                      static_cast<std::uint8_t>(HistoryKind::Step));
+                                      static_cast<std::uint8_t>(HistoryKind::DampingAlpha));
       h.group = r.sattr(hg, p, "group");
       h.gridpoint = r.attr<std::int32_t>(hg, p, "gridpoint");
       c.histories.push_back(h);

@@ -458,6 +458,7 @@ void Solver::record_histories() {
         break;
       }
       case HistoryKind::UnbalancedRatio: v = ratio_; break;
+      case HistoryKind::DampingAlpha: v = alpha_; break;
       case HistoryKind::Time: v = time_; break;
       case HistoryKind::Step: v = static_cast<double>(step_); break;
       default: v = NAN;
