@@ -57,6 +57,9 @@ struct SolverState {
   // Global maxima of the adaptive-damping terms of the last step: the fixed-point scale of the next
   // step's damping sums (docs/parallel.md, "Reductions per step"). 0: none (the first step re-sums).
   std::array<double, 2> damping_bound{};
+  // Upper bound of the adaptive damping coefficient after the first equilibrium: 2 omega_1, critical
+  // damping of the fundamental mode (Solver::damping_cap); 0 before it is known.
+  double alpha_cap = 0;
   std::vector<double> gravity_mass, inertial_mass;  // per gridpoint
   std::vector<double> uacc;                                            // per block
   std::vector<History> histories;
@@ -84,6 +87,9 @@ class Solver {
   std::int64_t steps() const { return step_; }
   double ratio() const { return ratio_; }
   double alpha() const { return alpha_; }
+  // The adaptive damping's upper bound 2 omega_1 (1/s) set at the end of the first equilibrium stage
+  // from Rayleigh's quotient of the self-weight deflection; 0 until then (docs/theory.md, "Damping").
+  double alpha_cap() const { return alpha_cap_; }
   double kinetic_energy() const { return ke_; }
   const std::vector<History>& histories() const { return histories_; }
   const std::array<double, kPhaseCount>& phase_seconds() const { return phase_s_; }
@@ -132,7 +138,8 @@ class Solver {
   std::vector<double> term_a_, term_b_;    // per-gridpoint terms of the damping sums (one evaluation)
   ZoneScratch zone_scratch_;               // work arrays of the zone kernel (nodal mixed discretization)
   std::vector<double> unstable_move_;  // per gridpoint: a move per step beyond this is an instability
-  double dt_ = 0, time_ = 0, alpha_ = 0, ratio_ = 1, ke_ = 0;
+  double dt_ = 0, time_ = 0, alpha_ = 0, ratio_ = 1, ke_ = 0, alpha_cap_ = 0;
+  void set_damping_cap();  // collective: alpha_cap_ = 2 omega_1 from the current (self-weight) deflection
   std::int64_t step_ = 0, remaps_ = 0;
   double peak_load_ = 0, disp_at_peak_ = 0, drop_since_ = -1, peak_raw_ = 0;
   double load_smooth_ = 0, load_smooth_at_ = -1, load_raw_ = 0;

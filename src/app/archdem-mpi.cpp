@@ -419,6 +419,10 @@ int main(int argc, char** argv) {
         end_line();
         std::printf("stage %s: %lld steps, %s, ratio %.3e\n", r.name.c_str(), static_cast<long long>(r.steps),
                     r.stop_reason.c_str(), r.final_ratio);
+        if (s.alpha_cap() > 0 && st.kind == StageKind::Equilibrium)
+          std::printf("damping: adaptive alpha bounded by 2 omega_1 = %.4g 1/s (omega_1 = %.4g rad/s, f_1 = %.3g Hz, "
+                      "Rayleigh estimate from the self-weight deflection)\n", s.alpha_cap(), 0.5 * s.alpha_cap(),
+                      0.25 * s.alpha_cap() / 3.14159265358979);
       }
       done.push_back(r);
       sum.stages.push_back({r.name, r.steps, r.reached, r.final_ratio, r.stop_reason});

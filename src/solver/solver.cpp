@@ -81,6 +81,7 @@ Solver::Solver(CaseSpec& c, Communicator& comm, SolverHooks hooks, const SolverS
   disp_at_peak_ = st.disp_at_peak;
   drop_since_ = st.drop_since;
   damping_bound_ = st.damping_bound;
+  alpha_cap_ = st.alpha_cap;
   histories_ = st.histories;
   if (hooks_.after_detect) hooks_.after_detect(m_);
 }
@@ -101,6 +102,7 @@ SolverState Solver::state() const {
   st.load_smooth_at = load_smooth_at_;
   st.peak_raw = peak_raw_;
   st.damping_bound = damping_bound_;
+  st.alpha_cap = alpha_cap_;
   st.gravity_mass = gravity_mass_;
   st.inertial_mass = inertial_mass_;
   st.uacc = uacc_;
@@ -403,11 +405,47 @@ void Solver::compute_ratio_and_alpha(bool measure) {
     sums.finish(comm_, out);
   }
   damping_bound_ = {sums.local_max(0), sums.local_max(1)};  // global in the end-of-step max
-  const double alpha_min = kAutoDampingFloor / dt_, alpha_max = 1.9 / dt_;
+  const double alpha_min = kAutoDampingFloor / dt_;
+  const double alpha_max = alpha_cap_ > 0 ? std::max(alpha_min, std::min(1.9 / dt_, alpha_cap_)) : 1.9 / dt_;
   if (alpha_ < alpha_min) alpha_ = alpha_min;
   if (out[0] > kAutoDampingShare * out[1]) alpha_ /= kAutoDampingGain;
   else alpha_ *= kAutoDampingGain;
   alpha_ = std::clamp(alpha_, alpha_min, alpha_max);
+}
+
+// Rayleigh's quotient with the static deflection u under self-weight as the trial shape (K u = F_g):
+// omega_1^2 ~ u.K u / u.M u = sum m_g (g . u) / sum m |u|^2 over free dofs (m_g the real masses that
+// carry gravity, m the inertial ones). An upper bound of the fundamental frequency, within 1 % for a
+// bar under its own weight (sqrt(2.5) against pi/2 times c/L). Damping above 2 omega_1 overdamps every
+// mode and only adds viscous resistance: with one global coefficient, a local self-excited oscillation
+// (e.g. at a junction of Voronoi cells) drove the servo to 40x that and the force alpha m v on the fill
+// moving with the platen into the measured load (docs/validation.md section 5).
+void Solver::set_damping_cap() {
+  const Gridpoints& p = m_.gp;
+  const double gx = m_.gravity_x, gy = m_.gravity_y;
+  auto terms = [&](std::size_t i, double& work, double& inertia) {
+    work = inertia = 0;
+    if (!owned(i)) return;
+    if (!(p.fix[i] & kFixX)) { work += gravity_mass_[i] * gx * p.ux[i]; inertia += inertial_mass_[i] * p.ux[i] * p.ux[i]; }
+    if (!(p.fix[i] & kFixY)) { work += gravity_mass_[i] * gy * p.uy[i]; inertia += inertial_mass_[i] * p.uy[i] * p.uy[i]; }
+  };
+  ExactSum s(2);
+  for (std::size_t i = 0; i < p.size(); ++i) {
+    double w, in;
+    terms(i, w, in);
+    s.observe(0, w);
+    s.observe(1, in);
+  }
+  s.agree_scale(comm_);
+  for (std::size_t i = 0; i < p.size(); ++i) {
+    double w, in;
+    terms(i, w, in);
+    s.add(0, w);
+    s.add(1, in);
+  }
+  double out[2];
+  s.finish(comm_, out);
+  if (out[0] > 0 && out[1] > 0 && std::isfinite(out[0] / out[1])) alpha_cap_ = 2.0 * std::sqrt(out[0] / out[1]);
 }
 
 double Solver::group_load_y(const std::string& name) {
@@ -534,6 +572,7 @@ StageResult Solver::run_stage(const StageSpec& s, std::int64_t budget, std::int6
       if (ratio_ < s.ratio_tolerance) {
         r.reached = true;
         r.stop_reason = "equilibrium";
+        if (!(alpha_cap_ > 0)) set_damping_cap();
       }
     } else {
       const double f = load_smooth_;

@@ -27,13 +27,15 @@ namespace {
 // values; docs/validation.md section 3), serial, Release build, GCC 12. Earlier references: constant-
 // strain zones with servo damping and twin contacts 290.0 kN at 12.96 mm (1-mm mean 282.7 kN); first
 // reference (Rayleigh-quotient damping, two contacts per matched pair) 302.1 kN at 13.6 mm.
-constexpr double kReferencePeakKN = 264.0;    // of the load smoothed over 0.0625 mm of travel (raw 272.0)
-constexpr double kReferenceDispAtPeakMM = 14.94;
+// Session 3: with the adaptive damping bounded by 2 omega_1 (docs/theory.md, "Damping") 262.7 kN at
+// 14.92 mm, raw 263.8 (before: 264.0 at 14.94, raw 272.0: the raw maximum was a damping excursion).
+constexpr double kReferencePeakKN = 262.7;    // of the load smoothed over 0.0625 mm of travel (raw 263.8)
+constexpr double kReferenceDispAtPeakMM = 14.92;
 constexpr double kTravelMM = 25.0;  // max_displacement of the loading stage
 // The peak of the load averaged over 1 mm of platen travel (histories every 100 steps): the chatter
 // averages out, so this is the robust number; 3 % band (the spike-free top of the curve moves only
 // with the physics).
-constexpr double kReferenceSmoothedPeakKN = 262.4;
+constexpr double kReferenceSmoothedPeakKN = 261.9;  // 262.4 before the damping bound
 constexpr double kSmoothedTolerance = 0.03;
 // Tolerance on the peak: 5 %. The run is deterministic (bitwise the same on one build for any rank
 // count), so the band only has to absorb round-off differences between compilers and flags, which
@@ -46,7 +48,7 @@ constexpr double kSmoothedTolerance = 0.03;
 constexpr double kPeakTolerance = 0.05;
 constexpr double kDispTolerance = 0.25;
 // Peak passed: over the last millimetre of travel the load is at least this much below the smoothed
-// peak (measured: 236.5 kN, 10 % below).
+// peak (measured: 237.8 kN, 9 % below; 236.5 before the damping bound).
 constexpr double kPostPeakDrop = 0.05;
 constexpr double kPlatenX = 0.75 * 6.550;  // platen centre, m (description: position 0.75 of the span)
 constexpr double kNearPlaten = 0.75;       // m: within 0.75 m (about 1/9 of the span) of the platen centre
@@ -231,9 +233,10 @@ TEST(Prestwood, DensityScalingKeepsTheCoarsePeakLoad) {
 // contacts.md section 3) corners that were apart at a detection sank into the faces with no force and
 // met the whole overlap in one step, which put spikes on the load (on this case a largest sample 1.18x
 // the 1-mm-mean peak; on the 30 cm cells at 1 mm/s 2990 kN against a 240 kN curve).
-// Reference: this file's own run on main after that fix (serial, Release, GCC 12): smoothed peak
-// 246.0 kN at 12.6 mm (raw 300.3 at the start-up transient), 1-mm-mean peak 239.8 kN, largest load
-// sample past 0.1 mm of travel 259.4 kN (1.08x), hinges at the end 5 e, 19 i, 28 e, 38 i.
+// Reference: this file's own run on main after that fix and the damping bound (serial, Release, GCC 12):
+// smoothed peak 247.0 kN at 12.6 mm (raw 293.0 at the start-up transient), 1-mm-mean peak 244.2 kN,
+// largest load sample past 0.1 mm of travel 255.3 kN (1.05x), hinges at the end 5 e, 19 i, 28 e, 38 i.
+// (After the lone-corner fix without the bound: 246.0, 239.8 and 259.4 kN.)
 TEST(Prestwood, VoronoiFillCollapseWithoutImpulses) {
   const std::filesystem::path dir = std::filesystem::path(ARCHDEM_BINARY_DIR) / "regression-prestwood-voronoi";
   std::filesystem::remove_all(dir);
@@ -246,16 +249,16 @@ TEST(Prestwood, VoronoiFillCollapseWithoutImpulses) {
   const std::size_t first = r.first;
   // Bands as for the block case above (deterministic run; the bands absorb compiler round-off through
   // the contact chatter): 5 % on the smoothed peak, 3 % on the 1-mm mean.
-  EXPECT_NEAR(json_number(json, "peak_load_kN"), 246.0, 0.05 * 246.0);
+  EXPECT_NEAR(json_number(json, "peak_load_kN"), 247.0, 0.05 * 247.0);
   const double mean_peak = smoothed_peak_kN(load, uy, first, 1e-3);
-  EXPECT_NEAR(mean_peak, 239.8, 0.03 * 239.8);
+  EXPECT_NEAR(mean_peak, 244.2, 0.03 * 244.2);
   // No impulses: past the first 0.1 mm of travel (the start-up transient of the prescribed velocity),
-  // no load sample above 1.15x the 1-mm-mean peak (measured 1.08; 1.18 with the lone-corner defect).
+  // no load sample above 1.15x the 1-mm-mean peak (measured 1.05; 1.18 with the lone-corner defect).
   double largest = 0;
   for (std::size_t k = first; k < load.size(); ++k)
     if (uy[first] - uy[k] > 1e-4) largest = std::max(largest, load[k] * 1e-3);
   EXPECT_LE(largest, 1.15 * mean_peak) << "a load impulse of " << largest << " kN on a " << mean_peak << " kN curve";
-  {  // peak passed: the last millimetre at least 5 % below the smoothed peak (measured 226.2 kN, -8 %)
+  {  // peak passed: the last millimetre at least 5 % below the smoothed peak (measured 221.3 kN, -10 %)
     double sum = 0;
     int n = 0;
     for (std::size_t k = load.size(); k-- > first && uy[k] - uy.back() < 1e-3;) { sum += load[k]; ++n; }
