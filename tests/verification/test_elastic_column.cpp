@@ -11,22 +11,31 @@
 
 using namespace archdem;
 
-TEST(Verification, ElasticColumnSelfWeight) {
+namespace {
+
+// The confined column: H x W, 4 x 40 zones, rollers on the sides, fixed base, one gravity stage.
+constexpr double H = 10.0, W = 1.0, rho = 2000.0, g = 9.81, E = 1e8, nu = 0.3;
+CaseSpec column_case() {
   CaseSpec c;
   Model& m = c.model;
-  const double H = 10.0, W = 1.0, rho = 2000.0, g = 9.81, nu = 0.3;
-  m.zone_materials.push_back({ZoneLaw::Elastic, rho, 1e8, nu});
+  m.zone_materials.push_back({ZoneLaw::Elastic, rho, E, nu});
   m.rounding = 0.01;
   const Index b = add_rect_block(m, 0, 0, W, H, 4, 40, BlockKind::Generic, 0);
-  for (Index i : block_gridpoints(m, b, [&](double x, double y) { return x < 1e-9 || x > W - 1e-9 || y < 1e-9; })) {
-    const bool base = m.gp.y0[i] < 1e-9;
-    m.gp.fix[i] = base ? kFixXY : kFixX;  // rollers on the sides, fixed base
-  }
+  for (Index i : block_gridpoints(m, b, [&](double x, double y) { return x < 1e-9 || x > W - 1e-9 || y < 1e-9; }))
+    m.gp.fix[i] = m.gp.y0[i] < 1e-9 ? kFixXY : kFixX;  // rollers on the sides, fixed base
   StageSpec s;
   s.name = "gravity";
   s.ratio_tolerance = 1e-7;
   s.max_steps = 400000;
   c.stages.push_back(s);
+  return c;
+}
+
+}  // namespace
+
+TEST(Verification, ElasticColumnSelfWeight) {
+  CaseSpec c = column_case();
+  Model& m = c.model;
   SerialCommunicator comm;
   Solver solver(c, comm);
   const StageResult r = solver.run_stage(c.stages[0]);
@@ -56,19 +65,7 @@ TEST(Verification, ElasticColumnSelfWeight) {
 // approximate the integrals to O((h / H)^2) = 6e-4, the deflection carries the 1e-7 equilibrium
 // tolerance.
 TEST(Verification, ElasticColumnDampingBoundIsTwiceTheRayleighFrequency) {
-  CaseSpec c;
-  Model& m = c.model;
-  const double H = 10.0, W = 1.0, rho = 2000.0, E = 1e8, nu = 0.3;
-  m.zone_materials.push_back({ZoneLaw::Elastic, rho, E, nu});
-  m.rounding = 0.01;
-  const Index b = add_rect_block(m, 0, 0, W, H, 4, 40, BlockKind::Generic, 0);
-  for (Index i : block_gridpoints(m, b, [&](double x, double y) { return x < 1e-9 || x > W - 1e-9 || y < 1e-9; }))
-    m.gp.fix[i] = m.gp.y0[i] < 1e-9 ? kFixXY : kFixX;
-  StageSpec s;
-  s.name = "gravity";
-  s.ratio_tolerance = 1e-7;
-  s.max_steps = 400000;
-  c.stages.push_back(s);
+  CaseSpec c = column_case();
   SerialCommunicator comm;
   Solver solver(c, comm);
   EXPECT_EQ(solver.alpha_cap(), 0.0);  // unknown before the first equilibrium
