@@ -14,5 +14,7 @@ cmake -S "$ARCHDEM_ROOT" -B "$B" -DCMAKE_C_COMPILER=clang -DCMAKE_CXX_COMPILER=c
 cmake --build "$B" -j"$(nproc)" --target archdem_unit_tests fuzz_case_file fuzz_description
 # Leak checking stays on for the unit tests; UBSan findings abort (-fno-sanitize-recover).
 export UBSAN_OPTIONS=print_stacktrace=1:halt_on_error=1
-ctest --test-dir "$B" -L unit --output-on-failure -j2 --timeout 600
+# FieldLoads.ArchdemMpiWritesAGroupAtEachLoadReached runs the archdem-mpi executable, which this build
+# does not make (under ASan, Open MPI's plugins report leaks at MPI_Finalize); it runs in the main suite.
+ctest --test-dir "$B" -L unit --output-on-failure -j2 --timeout 600 -E 'FieldLoads\.ArchdemMpiWritesAGroupAtEachLoadReached'
 ctest --test-dir "$B" -L fuzz --output-on-failure --timeout 900
