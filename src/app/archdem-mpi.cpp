@@ -8,6 +8,7 @@
 #include <filesystem>
 #include <iostream>
 #include <limits>
+#include <numbers>
 #include <set>
 #include <cmath>
 #include <string>
@@ -422,7 +423,7 @@ int main(int argc, char** argv) {
         if (s.alpha_cap() > 0 && st.kind == StageKind::Equilibrium)
           std::printf("damping: adaptive alpha bounded by 2 omega_1 = %.4g 1/s (omega_1 = %.4g rad/s, f_1 = %.3g Hz, "
                       "Rayleigh estimate from the self-weight deflection)\n", s.alpha_cap(), 0.5 * s.alpha_cap(),
-                      0.25 * s.alpha_cap() / 3.14159265358979);
+                      0.25 * s.alpha_cap() / std::numbers::pi);
       }
       done.push_back(r);
       sum.stages.push_back({r.name, r.steps, r.reached, r.final_ratio, r.stop_reason});
