@@ -51,6 +51,7 @@ def plot_runs(runs, out, title="", mark_reference=True):
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
     fig, ax = plt.subplots(figsize=(7, 4.5))
+    top_peak, largest = 0.0, 0.0
     for label, d in runs:
         try:
             disp, load, peak = loading_curve(d)
@@ -64,6 +65,7 @@ def plot_runs(runs, out, title="", mark_reference=True):
         pk = summ.get("peak_load_kN") or float(load[peak])
         line, = ax.plot(disp, load, lw=1.2, label=f"{label} ({pk:.0f} kN)")
         ax.plot(disp[peak], pk, "o", ms=4, color=line.get_color())
+        top_peak, largest = max(top_peak, pk), max(largest, float(load.max()))
     if mark_reference:
         ax.axhline(EXPERIMENT_KN, color="k", ls="--", lw=0.9, label=f"experiment {EXPERIMENT_KN:.0f} kN")
         ax.axhline(PAPER_KN, color="0.5", ls=":", lw=0.9, label=f"paper, model 1 {PAPER_KN:.0f} kN")
@@ -71,6 +73,11 @@ def plot_runs(runs, out, title="", mark_reference=True):
     ax.set_ylabel("load, full width (kN)")
     ax.set_xlim(left=0)
     ax.set_ylim(bottom=0)
+    if top_peak > 0 and largest > 1.3 * top_peak:
+        # Single-sample impulses (docs/validation.md, "Honest notes") would flatten every curve.
+        ax.set_ylim(0, 1.3 * top_peak)
+        ax.text(0.02, 0.97, f"samples above {1.3 * top_peak:.0f} kN clipped (largest {largest:.0f} kN)",
+                transform=ax.transAxes, va="top", fontsize=7, color="#555555")
     ax.grid(alpha=0.3)
     ax.set_title(title)
     ax.legend(fontsize=8, loc="lower right")
