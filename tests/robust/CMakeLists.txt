@@ -1,7 +1,7 @@
 # Robustness and user-facing checks of the executables (label robust): bad input, unwritable and
-# full output, step budget, runtime guard, interruption and restart, XDMF, report, --help.
+# full output, step budget, runtime guard, interruption and restart, XDMF, report, the load-impulse count, --help.
 find_program(BASH bash REQUIRED)
-foreach(check help bad_case unwritable disk_full step_budget nan_guard interrupt xdmf report)
+foreach(check help bad_case unwritable disk_full step_budget nan_guard interrupt xdmf report impulses)
   add_test(NAME robust.${check}
            COMMAND ${BASH} ${CMAKE_CURRENT_SOURCE_DIR}/robust.sh ${check} ${PROJECT_BINARY_DIR} ${PROJECT_SOURCE_DIR}
                    ${CMAKE_CURRENT_BINARY_DIR}/${check})

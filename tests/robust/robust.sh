@@ -211,5 +211,34 @@ report)
   done
   echo "archdem-report wrote the plots and report.md"
   ;;
+impulses)
+  # A synthetic run: gravity stage of 1000 steps, then a loading curve rising 10 kN/mm with one
+  # single-sample impulse of 3x at 5 mm and one unbalanced-force event; load_impulses.py must count
+  # exactly that one sample and that one event (and nothing on the smooth rest).
+  mkdir -p "$work/imp"
+  "$py" - "$work/imp" <<'PY' || fail "writing the synthetic run"
+import json, sys, h5py, numpy as np
+d = sys.argv[1]
+n = 2000
+step = 1000 + 10.0 * np.arange(1, n + 1)
+uy = -np.linspace(0.0, 10e-3, n)               # 10 mm of travel
+load = 10e3 * (-uy * 1e3) + 1e3                 # N: 1 kN + 10 kN/mm
+ratio = np.full(n, 5e-3)
+k = int(np.argmin(np.abs(-uy - 5e-3)))
+load[k] *= 3.0
+ratio[k:k + 5] = 2.0
+with h5py.File(d + "/results.h5", "w") as f:
+    h = f.create_group("histories")
+    for name, v in (("step", step), ("platen_uy", uy), ("platen_reaction", load), ("unbalanced_ratio", ratio)):
+        h[name] = v
+json.dump({"stages": [{"name": "gravity", "steps": 1000}, {"name": "platen", "steps": n * 10}]},
+          open(d + "/summary.json", "w"))
+PY
+  out=$("$py" "$src/scripts/load_impulses.py" "$work/imp") || fail "load_impulses.py failed"
+  echo "$out"
+  grep -q " 1 above 1.15x the 1-mm mean (largest 2.9" <<< "$out" || fail "load_impulses.py must find the one impulse"
+  grep -q ", 1 events of ratio > 0.5 (first at \[5.0" <<< "$out" || fail "load_impulses.py must find the one event"
+  echo "load_impulses.py counts the impulse and the event of a synthetic run"
+  ;;
 *) fail "unknown check" ;;
 esac
