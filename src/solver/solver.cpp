@@ -80,6 +80,11 @@ Solver::Solver(CaseSpec& c, Communicator& comm, SolverHooks hooks, const SolverS
   peak_load_ = st.peak_load;
   disp_at_peak_ = st.disp_at_peak;
   drop_since_ = st.drop_since;
+  // The smoothed-load filter and the raw maximum too: without them a restart in a loading stage
+  // restarted the filter at the first raw sample, which could become the "peak" (robust.interrupt).
+  load_smooth_ = st.load_smooth;
+  load_smooth_at_ = st.load_smooth_at;
+  peak_raw_ = st.peak_raw;
   damping_bound_ = st.damping_bound;
   alpha_cap_ = st.alpha_cap;
   histories_ = st.histories;

@@ -195,7 +195,25 @@ interrupt)
   fi
   h5diff "$work/ref/results.h5" "$work/sig/results.h5" /histories /histories || fail "(b) histories differ"
   h5diff "$work/ref/results.h5" "$work/sig/results.h5" /fields/0_gravity /fields/0_gravity || fail "(b) fields differ"
-  echo "interrupted 2-rank runs (simulated and real SIGTERM) restart to the uninterrupted histories, bitwise"
+  # (c) Interrupted in the loading stage (gravity ends at step 4890): the summary's peak (the smoothed
+  # load's filter state and the raw maximum are in the checkpoint) equals the uninterrupted run's.
+  # Before session 4 the restart reset the filter, and its first raw sample became the "peak"
+  # (21.7 against 13.5 kN here).
+  rm -rf "$work/refl" "$work/intl"
+  run 1 "$mpi" "$case_file" -o "$work/refl" --max-steps 12000 --checkpoint-every 0 > /dev/null || fail "loading reference"
+  run 2 "$mpi" "$case_file" -o "$work/intl" --max-steps 12000 --stop-after-steps 9000 > /dev/null 2>&1
+  [[ $? == 5 ]] || fail "loading-stage interruption: expected exit 5"
+  run 1 "$mpi" "$case_file" -o "$work/intl" --max-steps 12000 --restart "$work/intl/checkpoint.h5" > /dev/null ||
+    fail "restart in the loading stage"
+  "$py" - "$work/refl/summary.json" "$work/intl/summary.json" <<'PY' || fail "(c) summary peak differs after a restart in the loading stage"
+import json, sys
+a, b = (json.load(open(f)) for f in sys.argv[1:3])
+keys = ("peak_load_kN", "peak_load_raw_kN", "displacement_at_peak_mm")
+diff = [(k, a[k], b[k]) for k in keys if a[k] != b[k]]
+print("\n".join(f"{k}: uninterrupted {x!r}, restarted {y!r}" for k, x, y in diff))
+sys.exit(1 if diff else 0)
+PY
+  echo "interrupted 2-rank runs (simulated and real SIGTERM) restart to the uninterrupted histories, bitwise; a restart in the loading stage keeps the summary's peak"
   ;;
 xdmf)
   rm -rf "$work/out"
