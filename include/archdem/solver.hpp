@@ -128,6 +128,10 @@ class Solver {
   // must not call a std::function per gridpoint.
   bool owned(std::size_t i) const { return owned_mask_.empty() || owned_mask_[i] != 0; }
   void check_materials() const;
+  // f(member of the solver, member of SolverState) for every restartable scalar and the histories:
+  // one list for state() and the restart constructor (solver.cpp).
+  template <class Self, class State, class F>
+  static void for_each_state_field(Self& solver, State& state, F&& f);
 
   CaseSpec& c_;
   Model& m_;

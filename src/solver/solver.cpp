@@ -70,49 +70,41 @@ Solver::Solver(CaseSpec& c, Communicator& comm, SolverHooks hooks, const SolverS
   size_gridpoint_arrays();
   inertial_mass_ = st.inertial_mass;
   uacc_ = st.uacc;
-  step_ = st.step;
-  remaps_ = st.remaps;
-  time_ = st.time;
-  dt_ = st.dt;
-  alpha_ = st.alpha;
-  ratio_ = st.ratio;
-  ke_ = st.ke;
-  peak_load_ = st.peak_load;
-  disp_at_peak_ = st.disp_at_peak;
-  drop_since_ = st.drop_since;
-  // The smoothed-load filter and the raw maximum too: without them a restart in a loading stage
-  // restarted the filter at the first raw sample, which could become the "peak" (robust.interrupt).
-  load_smooth_ = st.load_smooth;
-  load_smooth_at_ = st.load_smooth_at;
-  peak_raw_ = st.peak_raw;
-  damping_bound_ = st.damping_bound;
-  alpha_cap_ = st.alpha_cap;
-  histories_ = st.histories;
+  for_each_state_field(*this, st, [](auto& member, const auto& saved) { member = saved; });
   if (hooks_.after_detect) hooks_.after_detect(m_);
 }
 
 SolverState Solver::state() const {
   SolverState st;
-  st.step = step_;
-  st.remaps = remaps_;
-  st.time = time_;
-  st.dt = dt_;
-  st.alpha = alpha_;
-  st.ratio = ratio_;
-  st.ke = ke_;
-  st.peak_load = peak_load_;
-  st.disp_at_peak = disp_at_peak_;
-  st.drop_since = drop_since_;
-  st.load_smooth = load_smooth_;
-  st.load_smooth_at = load_smooth_at_;
-  st.peak_raw = peak_raw_;
-  st.damping_bound = damping_bound_;
-  st.alpha_cap = alpha_cap_;
+  for_each_state_field(*this, st, [](const auto& member, auto& saved) { saved = member; });
   st.gravity_mass = gravity_mass_;
   st.inertial_mass = inertial_mass_;
   st.uacc = uacc_;
-  st.histories = histories_;
   return st;
+}
+
+// THE list of the solver's restartable values besides the per-gridpoint and per-block arrays (which
+// the restart constructor checks against the model): f(solver member, SolverState member). state()
+// and the restart constructor both go through it, so a value cannot be saved without being restored
+// (session 4: the smoothed-load filter and the raw maximum were saved but not restored).
+template <class Self, class State, class F>
+void Solver::for_each_state_field(Self& sv, State& st, F&& f) {
+  f(sv.step_, st.step);
+  f(sv.remaps_, st.remaps);
+  f(sv.time_, st.time);
+  f(sv.dt_, st.dt);
+  f(sv.alpha_, st.alpha);
+  f(sv.ratio_, st.ratio);
+  f(sv.ke_, st.ke);
+  f(sv.peak_load_, st.peak_load);
+  f(sv.disp_at_peak_, st.disp_at_peak);
+  f(sv.drop_since_, st.drop_since);
+  f(sv.load_smooth_, st.load_smooth);
+  f(sv.load_smooth_at_, st.load_smooth_at);
+  f(sv.peak_raw_, st.peak_raw);
+  f(sv.damping_bound_, st.damping_bound);
+  f(sv.alpha_cap_, st.alpha_cap);
+  f(sv.histories_, st.histories);
 }
 
 void Solver::initialise() {
