@@ -11,27 +11,17 @@ run sits at 1e-3 to 1e-2; an event is a rise through 0.5), with the travel of th
 A smooth quasi-static run has no sample above 1.15x and few or no events (docs/validation.md,
 "Honest notes").
 """
-import json
-import os
 import sys
 
-import h5py
 import numpy as np
+
+from plot_load_displacement import loading_histories  # the loading-stage records, one rule for all
 
 
 def analyse(run):
-    with open(os.path.join(run, "summary.json")) as f:
-        summary = json.load(f)
-    with h5py.File(os.path.join(run, "results.h5"), "r") as f:
-        h = f["histories"]
-        load = h["platen_reaction"][()] / 1e3
-        disp = -h["platen_uy"][()] * 1e3
-        step = h["step"][()]
-        ratio = h["unbalanced_ratio"][()]
-    stages = summary.get("stages", [])
-    first_loading = sum(s["steps"] for s in stages[:-1]) if len(stages) > 1 else 0
-    sel = (step > first_loading) & (disp > 0.1)
-    u, p, r = disp[sel], load[sel], ratio[sel]
+    _, disp, load, extra = loading_histories(run, ("unbalanced_ratio",))
+    sel = disp > 0.1
+    u, p, r = disp[sel], load[sel], extra["unbalanced_ratio"][sel]
     if u.size < 10:
         return None
     # Mean over [u - 0.5, u + 0.5) mm, from cumulative sums over the travel-sorted samples.

@@ -18,8 +18,9 @@ EXPERIMENT_KN = 228.0
 PAPER_KN = 219.0
 
 
-def loading_curve(run_dir):
-    """(displacement mm, load kN, peak index) of the last loading stage of a run."""
+def loading_histories(run_dir, names=()):
+    """(summary, displacement mm, load kN, {name: history}) over the last loading stage of a run:
+    the records after the steps of the stages before it. `names`: further histories to select."""
     run_dir = pathlib.Path(run_dir)
     summ = json.loads((run_dir / "summary.json").read_text())
     with h5py.File(run_dir / "results.h5", "r") as f:
@@ -27,12 +28,17 @@ def loading_curve(run_dir):
         step = h["step"][()]
         load = h["platen_reaction"][()] * 1e-3
         uy = h["platen_uy"][()]
+        extra = {n: h[n][()] for n in names}
     # The loading stage is the last stage; its steps follow those of the stages before it.
     stages = summ.get("stages", [])
     start = sum(s["steps"] for s in stages[:-1]) if len(stages) > 1 else 0
     sel = step > start
-    disp = -uy[sel] * 1e3
-    load = load[sel]
+    return summ, -uy[sel] * 1e3, load[sel], {n: v[sel] for n, v in extra.items()}
+
+
+def loading_curve(run_dir):
+    """(displacement mm, load kN, peak index) of the last loading stage of a run."""
+    summ, disp, load, _ = loading_histories(run_dir)
     # The peak is the run's: the smoothed-load peak of summary.json (docs/theory.md, "Peak load"), at
     # the record nearest its displacement; the raw maximum only for runs without it.
     d_peak = summ.get("displacement_at_peak_mm")
