@@ -141,9 +141,9 @@ DetectionReport detect_contacts_with_cell(Model& m, bool initial, double cell_si
   // edges than the whole model, and a tolerance that differed between them would make contact decisions
   // near a threshold depend on the partition.
   const double tol = d > 0 ? 1e-7 * d : 1e-12;
-  // A feature counts up to 2d from the corner: corner-corner gaps (between arc centres) can be
-  // <= d while the corner point itself is slightly farther. Edges of such features lie within d' <= d
-  // more, hence the query radius 3d.
+  // A rounded corner is measured from its arc, which lies within d' <= d of the corner point, so a
+  // feature within d of it (a contact) lies within 2d of the corner; the edges of such features lie
+  // within d' <= d more, hence the query radius 3d. feature_radius: the edge-midpoint test of faces().
   const double feature_radius = 2.0 * d + tol;
   const double query_radius = 3.0 * d + 2.0 * tol;
   const double h = cell_size > 0 ? cell_size : std::max(6.0 * d, mean_edge);
@@ -152,6 +152,7 @@ DetectionReport detect_contacts_with_cell(Model& m, bool initial, double cell_si
   // 1. Candidate contacts: each corner against each other block near it.
   std::vector<NewContact> found;
   std::vector<std::pair<Index, Index>> cand;
+  std::vector<Index> edges;  // local ring indices of one candidate block's edges near the corner
   for (Index p = 0; p < nr; ++p) {
     const Index a = ring.owner[p];
     const Index corner = bl.ring_gp[p];
@@ -159,11 +160,10 @@ DetectionReport detect_contacts_with_cell(Model& m, bool initial, double cell_si
     query(m, grid, ring, px, py, query_radius, a, cand);
     for (std::size_t i = 0; i < cand.size();) {
       const Index b = cand[i].first;
-      Closest best;
-      for (; i < cand.size() && cand[i].first == b; ++i)
-        consider_edge(m, b, cand[i].second - bl.ring_offset[b], px, py, d, feature_radius, best);
-      if (best.kind == Feature::None) continue;
-      const Geometry g = contact_geometry(m, a, p - bl.ring_offset[a], b, best, d);
+      edges.clear();
+      for (; i < cand.size() && cand[i].first == b; ++i) edges.push_back(cand[i].second - bl.ring_offset[b]);
+      Geometry g;
+      if (!corner_geometry_among(m, a, p - bl.ring_offset[a], b, edges, d, g)) continue;
       if (g.gap > d + tol) continue;
       found.push_back({m.gp.gid[corner], bl.gid[b], corner, a, b, p, g});
     }

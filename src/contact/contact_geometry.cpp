@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdint>
+#include <span>
 #include <vector>
 
 #include "contact/contact_geometry.hpp"
@@ -259,34 +260,69 @@ void consider_edge(const Model& m, Index b, Index k, double px, double py, doubl
 
 namespace {
 
-// Contact geometry with the roundings taken from `vertex(block, local ring index)`; c.k is reduced
-// (0 <= c.k < ring size of b), as every search leaves it.
-template <class VertexOf>
-Geometry geometry_with(const Model& m, Index a, Index ka, Index b, const Closest& c, VertexOf&& vertex) {
-  Geometry g;
-  g.nx = c.nx;
-  g.ny = c.ny;
-  g.gap = c.gap;
+// Contact geometry of corner ka of block a against block b, with the roundings taken from
+// `vertex(block, local ring index)` and B's closest rounded-boundary feature to a point from
+// `closest(x, y)` (a Closest; Feature::None when no feature's region holds the point: then false and
+// g untouched). docs/theory-contacts.md, "Contact geometry": a rounded corner is measured from its
+// arc, i.e. the gap is the distance between A's rounded corner and B's rounded boundary, continuous
+// wherever the corner goes; an unrounded one from the point itself.
+template <class ClosestTo, class VertexOf>
+bool corner_geometry(const Model& m, Index a, Index ka, Index b, ClosestTo&& closest, VertexOf&& vertex,
+                     Geometry& g) {
   const Index corner = ring_at(m, a, ka);
   const double px = m.gp.x[corner], py = m.gp.y[corner];
+  const Vertex& va = vertex(a, ka);
+  const double d = m.rounding;
+  Closest c;
+  double ra = 0.0;
+  bool measured = false;
+  if (va.rounded) {
+    // The point of A's circle nearest B is Ca - ra n, n = B's outward normal at B's point nearest Ca.
+    // It lies on A's arc when -n is inside the arc's sector [n0, n1]; else the arc's nearest point is
+    // its end on that side, the tangent point, taken as a point. Both agree on the sector's border, so
+    // the gap stays continuous.
+    double qx = va.cx, qy = va.cy;
+    c = closest(qx, qy);
+    if (c.kind != Feature::None) {
+      const double wx = -c.nx, wy = -c.ny;
+      const double c0 = va.n0x * wy - va.n0y * wx;  // n0 x w
+      const double c1 = wx * va.n1y - wy * va.n1x;  // w x n1
+      if (c0 >= -kRegionTol && c1 >= -kRegionTol) {
+        ra = va.r;
+      } else {
+        // Tangent point on the incoming edge (P - d' t0, t0 = (-n0y, n0x)) or on the outgoing one.
+        const bool incoming = c0 < c1;
+        qx = incoming ? px + va.dt * va.n0y : px + va.dt * va.t1x;
+        qy = incoming ? py - va.dt * va.n0x : py + va.dt * va.t1y;
+        c = closest(qx, qy);
+      }
+      // B's point nearest the arc, q - gap_q n, must be near the corner: the arc of a nearly flat
+      // vertex has its centre up to 115 d' away, and from there B's nearest feature may be anywhere.
+      // Farther than 3d from P (no part of B within d of the arc, or an overlap deeper than 2d, which is
+      // not a state of the model) the corner is measured as a point.
+      if (c.kind != Feature::None) {
+        const double bx = qx - c.gap * c.nx - px, by = qy - c.gap * c.ny - py;
+        measured = bx * bx + by * by <= 9.0 * d * d;
+      }
+    }
+  }
+  if (!measured) {
+    ra = 0.0;
+    c = closest(px, py);
+    if (c.kind == Feature::None) return false;
+  }
+  g.nx = c.nx;
+  g.ny = c.ny;
+  g.gap = c.gap - ra;
   const Index* ring_b = m.blocks.ring_gp.data() + m.blocks.ring_offset[b];
   const Index n = m.blocks.ring_size(b);
-  if (c.kind == Feature::Arc) {
-    const Vertex& va = vertex(a, ka);
-    if (va.rounded) {
-      // Corner-corner: both corners rounded, normal along the line of the arc centres.
-      g.type = ContactType::CornerCorner;
-      g.e0 = g.e1 = ring_b[c.k];
-      g.xi = 0.0;
-      const double dx = va.cx - c.cx, dy = va.cy - c.cy;
-      const double dc = std::sqrt(dx * dx + dy * dy);
-      g.gap = dc - va.r - c.r;
-      if (dc > 1e-14 * (va.r + c.r + std::abs(dx) + std::abs(dy))) {
-        g.nx = dx / dc;
-        g.ny = dy / dc;
-      }
-      return g;
-    }
+  if (c.kind == Feature::Arc && va.rounded) {
+    // Corner-corner: A's rounded corner against B's (for two arcs |Ca - Cb| - ra - rb, along the
+    // line of the centres); B's reaction at its corner gridpoint.
+    g.type = ContactType::CornerCorner;
+    g.e0 = g.e1 = ring_b[c.k];
+    g.xi = 0.0;
+    return true;
   }
   // Corner-edge: pick the facing edge of B.
   Index edge = c.k;
@@ -305,19 +341,10 @@ Geometry geometry_with(const Model& m, Index a, Index ka, Index b, const Closest
   const double l2 = ex * ex + ey * ey;
   double xi = l2 > 0 ? ((px - m.gp.x[g.e0]) * ex + (py - m.gp.y[g.e0]) * ey) / l2 : 0.0;
   g.xi = std::clamp(xi, 0.0, 1.0);
-  return g;
+  return true;
 }
 
 }  // namespace
-
-Geometry contact_geometry(const Model& m, Index a, Index ka, Index b, const Closest& c, double d) {
-  Vertex scratch;
-  return geometry_with(m, a, ka, b, c, [&](Index blk, Index k) -> const Vertex& {
-    scratch = vertex_rounding(m, blk, k, d);
-    return scratch;
-  });
-}
-
 
 namespace {
 
@@ -536,6 +563,56 @@ Closest closest_feature_first(const Model& m, Index b, Index kb, double px, doub
   return search_feature_first(n, wrap(kb, n), px, py, d, vertex_at, position_at);
 }
 
+bool corner_geometry_among(const Model& m, Index a, Index ka, Index b, std::span<const Index> edges, double d,
+                           Geometry& g) {
+  const double inf = std::numeric_limits<double>::infinity();
+  Vertex scratch;
+  auto vertex = [&](Index blk, Index k) -> const Vertex& {
+    scratch = vertex_rounding(m, blk, k, d);
+    return scratch;
+  };
+  // Only B's edges within 3d of the corner point (exact distance to the straight edge): the set does
+  // not depend on how the candidates were binned, so neither does the result; every feature that can
+  // be in contact with the corner's arc (within d' <= d of P) lies on them.
+  const Index corner = m.blocks.ring_gp[m.blocks.ring_offset[a] + wrap(ka, m.blocks.ring_size(a))];
+  const double px = m.gp.x[corner], py = m.gp.y[corner];
+  const Index nb = m.blocks.ring_size(b);
+  const double reach2 = 9.0 * d * d * (1.0 + 1e-9);
+  static thread_local std::vector<Index> near;
+  near.clear();
+  for (Index k : edges) {
+    const Index g0 = m.blocks.ring_gp[m.blocks.ring_offset[b] + wrap(k, nb)];
+    const Index g1 = m.blocks.ring_gp[m.blocks.ring_offset[b] + wrap(k + 1, nb)];
+    const double ex = m.gp.x[g1] - m.gp.x[g0], ey = m.gp.y[g1] - m.gp.y[g0];
+    const double wx = px - m.gp.x[g0], wy = py - m.gp.y[g0];
+    const double l2 = ex * ex + ey * ey;
+    const double t = l2 > 0 ? std::clamp((wx * ex + wy * ey) / l2, 0.0, 1.0) : 0.0;
+    const double dx = wx - t * ex, dy = wy - t * ey;
+    if (dx * dx + dy * dy <= reach2) near.push_back(k);
+  }
+  auto closest = [&](double qx, double qy) {
+    Closest best;
+    for (Index k : near) consider_edge(m, b, k, qx, qy, d, inf, best);
+    return best;
+  };
+  return corner_geometry(m, a, wrap(ka, m.blocks.ring_size(a)), b, closest, vertex, g);
+}
+
+bool corner_geometry_window(const Model& m, Index a, Index ka, Index b, Index kb, double d, Geometry& g) {
+  LazyRing lazy_b(m, b, d);
+  Vertex scratch;
+  auto vertex = [&](Index blk, Index k) -> const Vertex& {
+    if (blk == b) return lazy_b(wrap(k, m.blocks.ring_size(b)));
+    scratch = vertex_rounding(m, blk, k, d);
+    return scratch;
+  };
+  const Index n = m.blocks.ring_size(b);
+  auto closest = [&](double qx, double qy) {
+    return search_window(n, wrap(kb, n), qx, qy, [&](Index k) -> const Vertex& { return lazy_b(k); });
+  };
+  return corner_geometry(m, a, wrap(ka, m.blocks.ring_size(a)), b, closest, vertex, g);
+}
+
 }  // namespace archdem::contact
 
 namespace archdem {
@@ -589,17 +666,18 @@ void update_contact_geometry(Model& m) {
     const Index off = ring_offset[b];
     const Index ka = m.blocks.ring_pos[c.corner[i]] - ring_offset[a];
     const Index kb = m.blocks.ring_pos[c.e0[i]] - off;
-    const double px = X[c.corner[i]], py = Y[c.corner[i]];
     const Index n = ring_offset[b + 1] - off;
-    const Closest best = search_feature_first(
-        n, kb, px, py, d, [&](Index k) -> const Vertex& { return vertex_at(b, k); },
-        [&](Index k, double& x, double& y) {
-          const Index g = ring_gp[off + k];
-          x = X[g];
-          y = Y[g];
-        });
-    if (best.kind == Feature::None) continue;  // no region contains the point: keep the last geometry
-    const Geometry g = geometry_with(m, a, ka, b, best, vertex);
+    auto closest = [&](double qx, double qy) {
+      return search_feature_first(
+          n, kb, qx, qy, d, [&](Index k) -> const Vertex& { return vertex_at(b, k); },
+          [&](Index k, double& x, double& y) {
+            const Index gq = ring_gp[off + k];
+            x = X[gq];
+            y = Y[gq];
+          });
+    };
+    Geometry g;
+    if (!corner_geometry(m, a, ka, b, closest, vertex, g)) continue;  // no region holds it: keep the last geometry
     c.type[i] = g.type;
     c.e0[i] = g.e0;
     c.e1[i] = g.e1;

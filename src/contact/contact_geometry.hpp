@@ -5,6 +5,7 @@
 // the edge direction turned -90 degrees.
 #include <cstdint>
 #include <limits>
+#include <span>
 
 #include "archdem/contact_detection.hpp"
 #include "archdem/model.hpp"
@@ -55,9 +56,16 @@ struct Geometry {
   double xi = 0, nx = 0, ny = 0, gap = 0;
 };
 
-// Contact geometry of the corner (gridpoint `corner`, at local ring index ka of block a) against
-// block b, whose closest rounded-boundary feature is `c`.
-Geometry contact_geometry(const Model& m, Index a, Index ka, Index b, const Closest& c, double d);
+// Contact geometry of the corner at local ring index ka of block a against block b
+// (docs/theory-contacts.md, "Contact geometry"): a rounded corner is measured from its arc (the gap
+// between A's rounded corner and B's rounded boundary), an unrounded one from the point. B's
+// features are searched among its edges `edges` (local ring indices; detection: the edges near the
+// corner) or, for the tests' reference, in the window of edges kb-2 .. kb+2 (the search that
+// update_contact_geometry must reproduce bit for bit). False, and g untouched, when no feature's
+// region holds the point searched from.
+bool corner_geometry_among(const Model& m, Index a, Index ka, Index b, std::span<const Index> edges, double d,
+                           Geometry& g);
+bool corner_geometry_window(const Model& m, Index a, Index ka, Index b, Index kb, double d, Geometry& g);
 
 // Closest feature of block b's rounded boundary to the point (px, py) of a contact whose facing edge
 // starts at local ring index kb, with roundings at the current positions (max_dist infinite).

@@ -177,7 +177,8 @@ void Decomposition::build_local(const Contacts& carry) {
   for (std::size_t i = 0; i < ngp; ++i)
     if (part_.gp_owner[i] == me) has_owned[g.gp.block[i]] = 1;
   const auto boxes = block_boxes(g);
-  // Detection reaches features up to 2 d from a corner (corner-corner contacts between rounded corners).
+  // Contacts reach features up to 2 d from a corner (a rounded corner is measured from its arc, within
+  // d of the corner point).
   const double reach = (2.0 + opt_.hold_margin) * g.rounding;
   for (std::size_t a = 0; a < nb; ++a) {
     if (!has_owned[a]) continue;
@@ -378,8 +379,8 @@ bool Decomposition::held_set_sufficient() {
       mine.insert(mine.end(), {static_cast<double>(m.blocks.gid[b]), x.xmin, x.xmax, x.ymin, x.ymax});
     }
   const auto all = comm_.allgatherv(std::span<const double>(mine));
-  // Detection reaches features up to 2 d from a corner (src/contact: corner-corner gaps are measured
-  // between arc centres); the slack covers its round-off allowance and that of the box test.
+  // Contacts reach features up to 2 d from a corner (src/contact: a rounded corner is measured from its
+  // arc, within d of the corner point); the slack covers the round-off allowance and the box test.
   const double reach = 2.0 * m.rounding * (1.0 + 1e-6) + 1e-12;
   bool ok = true;
   std::vector<std::uint8_t> has_owned(m.blocks.size(), 0);

@@ -188,6 +188,50 @@ TEST(ContactDetection, CornerCornerNormalAlongArcCentres) {
   EXPECT_NEAR(m.contacts.gap[j], m.contacts.gap[i], kGeomTol);
 }
 
+TEST(ContactDetection, GapOfARoundedCornerIsContinuousNextToBsRoundedCorner) {
+  // A's rounded bottom-right corner P (90 deg, r = d, centre Ca = P + (-d, d)) sunk g into B's top
+  // face next to B's rounded corner (1, 1) (centre Cb = (1 - d, 1 - d); B's flat part ends at the
+  // tangent point x = 1 - d). Two borders, each crossed by moving A 2e-6 d: the gap must change by no
+  // more than the geometry does (second order, ~1e-12 d).
+  // 1. P crosses x = 1 - d (Ca stays over the flat part): the gap stays -g. The former measure (the
+  //    corner point against a flat part, the arc centres against an arc) jumped there from -g to
+  //    sqrt(d^2 + (2d - g)^2) - 2d = +0.06 d: pressed to apart (or back) in one step; a corner that
+  //    sank while "apart" met its whole overlap at once (session 4, 30 cm Voronoi case: 0.54 mm,
+  //    44 kN in one step).
+  // 2. P crosses x = 1 (Ca enters the region of B's arc): corner-corner, still -g.
+  const double d = 0.01, g = 0.2 * d, eps = 1e-6 * d;
+  for (double x : {1 - d - eps, 1 - eps}) {
+    Model m = empty_model(d);
+    const Index B = add_block(m, rect(0, 0, 1, 1));
+    const Index A = add_block(m, rect(x - 0.5, 1 - g, x, 1 - g + 0.5));
+    detect_contacts(m, true);
+    const Index corner = m.blocks.ring_gp[m.blocks.ring_offset[A] + 1];
+    const Index i = find_contact(m, corner, B);
+    ASSERT_GE(i, 0);
+    EXPECT_EQ(m.contacts.type[i], ContactType::CornerEdge) << "x = " << x;
+    EXPECT_NEAR(m.contacts.gap[i], -g, kGeomTol) << "x = " << x;
+    translate(m, A, 2 * eps, 0.0);
+    update_contact_geometry(m);
+    EXPECT_EQ(m.contacts.type[i], x < 1 - d ? ContactType::CornerEdge : ContactType::CornerCorner) << "x = " << x;
+    EXPECT_NEAR(m.contacts.gap[i], -g, 1e-9 * d) << "x = " << x;
+    EXPECT_NEAR(m.contacts.ny[i], 1.0, 1e-9) << "x = " << x;
+  }
+  // Farther right, A's bottom edge passes over B's rounded corner: the direction from Cb to Ca leaves
+  // A's sector, the part of A's corner nearest B is the end of its arc, the tangent point T0 = P - (d, 0)
+  // on the bottom edge, and the gap is T0's against B's arc, |T0 - Cb| - d (corner-corner still).
+  Model m = empty_model(d);
+  const Index B = add_block(m, rect(0, 0, 1, 1));
+  const double x = 1 + 0.5 * d;
+  const Index A = add_block(m, rect(x - 0.5, 1 - g, x, 1 - g + 0.5));
+  detect_contacts(m, true);
+  const Index i = find_contact(m, m.blocks.ring_gp[m.blocks.ring_offset[A] + 1], B);
+  ASSERT_GE(i, 0);
+  EXPECT_EQ(m.contacts.type[i], ContactType::CornerCorner);
+  const double tx = x - d, ty = 1 - g, cbx = 1 - d, cby = 1 - d;
+  EXPECT_NEAR(m.contacts.gap[i], std::hypot(tx - cbx, ty - cby) - d, kGeomTol);
+  EXPECT_NEAR(m.contacts.nx[i], (tx - cbx) / std::hypot(tx - cbx, ty - cby), kGeomTol);
+}
+
 TEST(ContactDetection, CornerOnRoundedCornerOfFlatPointIsCornerEdgeWithArcNormal) {
   // A flat boundary gridpoint of A facing B's rounded corner: corner-edge with the arc normal.
   const double d = 0.01;
@@ -235,8 +279,9 @@ TEST(ContactDetection, DeletedWhenSeparatedAndHistoryKeptAcrossRedetection) {
   m.contacts.state[0] = kContactSlipPast;
   m.contacts.dilation[0] = 1e-7;
   m.contacts.failed[0] = 0;  // pretend bonded, to see that `failed` is carried over too
-  // Move A down 0.8d: both corners within d; the left one is kept, the right one is new.
-  translate(m, A, 0, -0.8 * d);
+  // Move A down 1.2 d: both rounded corners within d of B (measured from their arcs, about 0.4 d
+  // inside the corner points); the left one is kept, the right one is new.
+  translate(m, A, 0, -1.2 * d);
   r = detect_contacts(m, false);
   EXPECT_EQ(r.contacts, 2);
   EXPECT_EQ(r.kept, 1);
@@ -252,7 +297,11 @@ TEST(ContactDetection, DeletedWhenSeparatedAndHistoryKeptAcrossRedetection) {
   EXPECT_EQ(m.contacts.dilation[il], 1e-7);
   EXPECT_EQ(m.contacts.failed[il], 0);             // history carried over (set by the test above)
   EXPECT_EQ(m.contacts.gap_ref[il], 0.0);          // initially 0.5 d apart: not bonded
-  EXPECT_NEAR(m.contacts.gap[il], -0.3 * d, kGeomTol);
+  // The gap of the left corner: its arc against B's top face, (Ca_y - 1) - ra (0.7 d point overlap).
+  const contact::Vertex vl = contact::vertex_rounding(m, A, 0, d);
+  ASSERT_TRUE(vl.rounded);
+  EXPECT_NEAR(m.contacts.gap[il], (vl.cy - 1.0) - vl.r, kGeomTol);
+  EXPECT_LT(m.contacts.gap[il], 0.0);
   // New touching after the start: no bond, stress-free at zero gap.
   EXPECT_EQ(m.contacts.gap_ref[ir], 0.0);
   EXPECT_EQ(m.contacts.failed[ir], 1);
@@ -531,7 +580,8 @@ TEST(ContactDetection, DeterministicSortedOrderAndBinSizeIndependence) {
 
 TEST(ContactDetection, LoneCornerOnAFaceGetsALengthTouchingOrNot) {
   // A square standing on one corner on B's top face: only the corner faces B, its edges leave B at
-  // 45 deg. Touching or a little above the face: half the shorter adjacent edge (0.2 / 2).
+  // 45 deg. Touching or a little above the face: half the shorter adjacent edge (0.2 / 2). The gap is
+  // that of the corner's arc, (sqrt(2) - 1) d above the corner point.
   const double d = 0.01, s = 0.2 / std::sqrt(2.0);
   for (double lift : {0.0, 0.5 * d}) {
     Model m = empty_model(d);
@@ -541,18 +591,19 @@ TEST(ContactDetection, LoneCornerOnAFaceGetsALengthTouchingOrNot) {
     ASSERT_EQ(r.contacts, 1);
     const Index i = find_contact(m, m.blocks.ring_gp[m.blocks.ring_offset[A]], B);
     ASSERT_GE(i, 0);
-    EXPECT_NEAR(m.contacts.gap[i], lift, kGeomTol);
+    EXPECT_NEAR(m.contacts.gap[i], lift + (std::sqrt(2.0) - 1.0) * d, kGeomTol);
     EXPECT_NEAR(m.contacts.length[i], 0.1, kGeomTol);
     EXPECT_TRUE(m.contacts.state[i] & kContactLone);
   }
 }
 
 TEST(ContactDetection, LoneCornerThatClosesBetweenDetectionsPushes) {
-  // The same square detected 0.5 d above the face (apart: no force), then moved 0.6 d down without a
-  // re-detection (within the remap distance of two blocks moving towards each other): the corner is
-  // 0.1 d into B and must push with kn * overlap * L at once. With length 0 for a lone corner that was
-  // apart at the detection (the defect fixed in session 3) it sank in with no force.
-  const double d = 0.01, s = 0.2 / std::sqrt(2.0), lift = 0.5 * d, sink = 0.6 * d;
+  // The same square detected with its arc 0.51 d above the face (corner point 0.1 d; apart: no
+  // force), then moved 0.6 d down without a re-detection (within the remap distance of two blocks
+  // moving towards each other): the arc is 0.09 d into B and must push with kn * overlap * L at once.
+  // With length 0 for a lone corner that was apart at the detection (the defect fixed in session 3)
+  // it sank in with no force.
+  const double d = 0.01, s = 0.2 / std::sqrt(2.0), lift = 0.1 * d, sink = 0.6 * d;
   Model m = empty_model(d);
   const Index B = add_block(m, rect(0, 0, 1, 1));
   const Index A = add_block(m, {{0.5, 1 + lift}, {0.5 + s, 1 + lift + s}, {0.5, 1 + lift + 2 * s}, {0.5 - s, 1 + lift + s}});
@@ -567,7 +618,7 @@ TEST(ContactDetection, LoneCornerThatClosesBetweenDetectionsPushes) {
   std::fill(m.gp.fx.begin(), m.gp.fx.end(), 0.0);
   std::fill(m.gp.fy.begin(), m.gp.fy.end(), 0.0);
   contact_forces(m, 1e-6, {});
-  const double overlap = sink - lift, expected = m.joint_materials[0].kn * overlap * 0.1;
+  const double overlap = sink - lift - (std::sqrt(2.0) - 1.0) * d, expected = m.joint_materials[0].kn * overlap * 0.1;
   EXPECT_NEAR(m.contacts.gap[i], -overlap, 1e-12);
   // Exact up to round-off of the gap (1e-12 m of 1e-3 m).
   EXPECT_NEAR(m.contacts.fn[i], expected, 1e-8 * expected);

@@ -86,15 +86,16 @@ void check_against_window(Model& m, Tally& tally) {
     EXPECT_TRUE(same_bits(f.cx, w.cx)) << "contact " << i;
     EXPECT_TRUE(same_bits(f.cy, w.cy)) << "contact " << i;
     EXPECT_TRUE(same_bits(f.r, w.r)) << "contact " << i;
-    if (w.kind == Feature::None) continue;
-    const Index n = m.blocks.ring_size(b);
-    const bool on_edge = w.kind == Feature::Segment ? w.k == kb : (w.k == kb || w.k == (kb + 1) % n);
-    if (!on_edge) ++tally.off_current_edge;
-    // Ring offset of the feature from kb in -n/2 .. n/2; the window holds -2 .. 2 (segments), -2 .. 3.
-    const Index off = ((w.k - kb) % n + n + n / 2) % n - n / 2;
-    if (n > 5 && (off < -2 || off > (w.kind == Feature::Segment ? 2 : 3))) ++tally.outside_window;
-    expect[i] = contact_geometry(m, a, ka, b, w, d);
-    has[i] = true;
+    if (w.kind != Feature::None) {
+      const Index n = m.blocks.ring_size(b);
+      const bool on_edge = w.kind == Feature::Segment ? w.k == kb : (w.k == kb || w.k == (kb + 1) % n);
+      if (!on_edge) ++tally.off_current_edge;
+      // Ring offset of the feature from kb in -n/2 .. n/2; the window holds -2 .. 2 (segments), -2 .. 3.
+      const Index off = ((w.k - kb) % n + n + n / 2) % n - n / 2;
+      if (n > 5 && (off < -2 || off > (w.kind == Feature::Segment ? 2 : 3))) ++tally.outside_window;
+    }
+    // The reference geometry: the corner (its arc when rounded) with the window search.
+    has[i] = corner_geometry_window(m, a, ka, b, kb, d, expect[i]);
   }
   update_contact_geometry(m);
   const Contacts& after = m.contacts;
