@@ -32,6 +32,14 @@ void zone_stress_and_forces(Model& m, double dt, std::span<double> fmag, ZoneFor
 
 // Contact forces: relative displacement increment at each contact from velocities, Coulomb-slip law,
 // forces to the corner gridpoint and, by linear interpolation, to the two gridpoints of the facing edge.
+// Each step a contact's `length` first moves 1/kContactLengthRelaxationSteps of the way to its
+// `length_target` (first-order lag, time constant 100 steps). Why: the normal force is total,
+// kn overlap L, so a length changed by a re-detection would change the force in one step and ring the
+// corner (a ring-joint end doubled its share of the joint at a re-detection: 0.5 m/s oscillation).
+// 100 steps is some 30 periods of the stiffest local mode (about 3.5 steps at the stable step), so the
+// change reaches the corner quasi-statically, and it is short against the thousands of steps between
+// re-detections of a quasi-static stage. docs/theory-contacts.md section 3.
+inline constexpr double kContactLengthRelaxationSteps = 100.0;
 void contact_forces(Model& m, double dt, std::span<double> fmag);
 
 // Gravity and applied loads (body forces use the real, unscaled mass `gravity_mass`).

@@ -122,7 +122,11 @@ struct Contacts {
   std::vector<double> nx, ny;      // unit normal, from B towards A
   std::vector<double> gap;         // current gap, m (negative = overlap)
   std::vector<double> gap_ref;     // stress-free gap (initial geometry for contacts present at start), m
-  std::vector<double> length;      // tributary length (area per unit width), m
+  std::vector<double> length;      // tributary length the law uses now (area per unit width), m
+  // Tributary length of the last detection, m. `length` follows it with a time constant of
+  // kContactLengthRelaxationSteps steps (kernels.hpp), so a re-detection that changes a contact's share
+  // of the interface does not change its force in one step.
+  std::vector<double> length_target;
   std::vector<Index> joint;        // into Model::joint_materials
   std::vector<double> fn, fs;      // normal force (compression positive) and shear force, N/m
   std::vector<double> us;          // accumulated shear displacement, m
@@ -160,6 +164,7 @@ constexpr void for_each_contact_member(F&& f) {
   f("gap", &C::gap, Value);
   f("gap_ref", &C::gap_ref, Value);
   f("length", &C::length, Value);
+  f("length_target", &C::length_target, Value);
   f("joint", &C::joint, Value);  // a material index, the same on every rank
   f("fn", &C::fn, Value);
   f("fs", &C::fs, Value);

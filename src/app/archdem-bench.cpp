@@ -44,7 +44,7 @@ double model_bytes(const Model& m) {
        bytes(k.zone_offset) + bytes(k.zone_list) + bytes(k.ring_pos);
   const Contacts& c = m.contacts;
   b += bytes(c.corner) + bytes(c.block_a) + bytes(c.block_b) + bytes(c.e0) + bytes(c.e1) + bytes(c.type) +
-       bytes(c.xi) + bytes(c.nx) + bytes(c.ny) + bytes(c.gap) + bytes(c.gap_ref) + bytes(c.length) +
+       bytes(c.xi) + bytes(c.nx) + bytes(c.ny) + bytes(c.gap) + bytes(c.gap_ref) + bytes(c.length) + bytes(c.length_target) +
        bytes(c.joint) + bytes(c.fn) + bytes(c.fs) + bytes(c.us) + bytes(c.state) + bytes(c.failed) +
        bytes(c.dilation) + bytes(c.twin);
   // The solver's per-gridpoint work arrays (masses, stiffness, previous forces, ...): 12 doubles + mask.

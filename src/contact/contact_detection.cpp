@@ -369,7 +369,7 @@ DetectionReport detect_contacts_with_cell(Model& m, bool initial, double cell_si
     c.nx[i] = f.g.nx;
     c.ny[i] = f.g.ny;
     c.gap[i] = f.g.gap;
-    c.length[i] = length[i];
+    c.length[i] = c.length_target[i] = length[i];
     c.joint[i] = joint;
     c.twin[i] = twin_of[i];
     (f.g.type == ContactType::CornerCorner ? rep.corner_corner : rep.corner_edge)++;
@@ -388,6 +388,9 @@ DetectionReport detect_contacts_with_cell(Model& m, bool initial, double cell_si
       c.state[i] = old.state[o];
       c.failed[i] = old.failed[o];
       c.dilation[i] = o < old.dilation.size() ? old.dilation[o] : 0.0;
+      // The length the force uses moves to the new tributary length gradually (contact_forces): a
+      // ring-joint end whose share doubled at a re-detection doubled its force in one step and rang.
+      c.length[i] = old.length[o];
       ++rep.kept;
     } else {
       // New. In the initial geometry, points that touch (gap within 1e-3 d: matched or collinear

@@ -28,8 +28,15 @@ void contact_forces(Model& m, double dt, std::span<double> fmag) {
     const double vbx = (1.0 - xi) * p.vx[b0] + xi * p.vx[b1];
     const double vby = (1.0 - xi) * p.vy[b0] + xi * p.vy[b1];
     const double dus = ((p.vx[a] - vbx) * tx + (p.vy[a] - vby) * ty) * dt;
+    double length = c.length[i];
+    if (length != c.length_target[i]) {  // after a re-detection: follow the new length (kernels.hpp)
+      const double target = c.length_target[i];
+      length += (target - length) * (1.0 / kContactLengthRelaxationSteps);
+      if (std::abs(target - length) <= 1e-9 * target) length = target;
+      c.length[i] = length;
+    }
     ContactLawState s{c.fn[i], c.fs[i], c.us[i], c.state[i], c.failed[i], c.dilation[i]};
-    coulomb_slip(m.joint_materials[c.joint[i]], law[c.joint[i]], c.length[i], c.gap_ref[i] - c.gap[i], dus, s);
+    coulomb_slip(m.joint_materials[c.joint[i]], law[c.joint[i]], length, c.gap_ref[i] - c.gap[i], dus, s);
     c.fn[i] = s.fn; c.fs[i] = s.fs; c.us[i] = s.us; c.state[i] = s.state; c.failed[i] = s.failed;
     c.dilation[i] = s.dilation;
     // Force on block A (compression pushes A away from B along n).
@@ -58,7 +65,7 @@ void nodal_stiffness_contacts(const Model& m, std::span<double> k) {
   const Contacts& c = m.contacts;
   for (std::size_t i = 0; i < c.size(); ++i) {
     const JointMaterial& j = m.joint_materials[c.joint[i]];
-    const double kc = 2.0 * (j.kn + j.ks) * c.length[i];
+    const double kc = 2.0 * (j.kn + j.ks) * std::max(c.length[i], c.length_target[i]);  // bound over the lag
     k[c.corner[i]] += kc;
     k[c.e0[i]] += kc;
     if (c.e1[i] != c.e0[i]) k[c.e1[i]] += kc;

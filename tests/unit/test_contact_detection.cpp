@@ -313,6 +313,60 @@ TEST(ContactDetection, DeletedWhenSeparatedAndHistoryKeptAcrossRedetection) {
   EXPECT_EQ(r.deleted, 2);
 }
 
+TEST(ContactDetection, ForceFollowsAChangedLengthGraduallyWithoutDrift) {
+  // A (0.2 m wide, gridpoint in the middle of its bottom) pressed ov into B, unbonded: the corners carry
+  // kn ov 0.05, the middle point kn ov 0.1. The middle gridpoint then moves 0.05 m along the face, so at
+  // the re-detection the tributary lengths become 0.075, 0.1, 0.025. The normal force is total,
+  // kn (gap_ref - gap) L: taking the new L at once would raise the left corner's force 1.5x in one step
+  // (on the Voronoi cases a ring-joint end doubled its share and its force at a re-detection and rang).
+  // The length the law uses follows the new one with a time constant of kContactLengthRelaxationSteps
+  // steps: the first step moves 1/100 of the way, and in the end the force is kn ov L_new exactly, with
+  // the stress-free gap untouched (no drift: lifted clear, nothing pushes).
+  const double d = 0.01, ov = 1e-4;
+  Model m = empty_model(d);
+  const Index B = add_block(m, rect(0, 0, 1, 1));
+  const Index A = add_block(m, rect(0.4, 1 - ov, 0.6, 1.2, {{0.5}}));
+  detect_contacts(m, true);
+  ASSERT_EQ(m.contacts.size(), 3u);
+  for (std::size_t i = 0; i < m.contacts.size(); ++i) {  // unbonded, closed by ov
+    m.contacts.gap_ref[i] = 0.0;
+    m.contacts.failed[i] = 1;
+  }
+  const Index left = m.blocks.ring_gp[m.blocks.ring_offset[A]], mid = left + 1, right = left + 2;
+  const double kn = m.joint_materials[0].kn;
+  const std::map<Index, double> l0{{left, 0.05}, {mid, 0.1}, {right, 0.05}}, l1{{left, 0.075}, {mid, 0.1}, {right, 0.025}};
+  // Gaps of 1e-4 m from coordinates of 1 m: round-off 1e-12 m, 1e-8 of the force.
+  auto expect_forces = [&](const std::map<Index, double>& l, const char* when) {
+    for (Index g : {left, mid, right}) {
+      const Index i = find_contact(m, g, B);
+      ASSERT_GE(i, 0);
+      EXPECT_NEAR(m.contacts.gap[i], -ov, kGeomTol);
+      EXPECT_NEAR(m.contacts.fn[i], kn * ov * l.at(g), 1e-8 * kn * ov * l.at(g)) << when << ", gridpoint " << g;
+    }
+  };
+  contact_forces(m, 1e-6, {});
+  expect_forces(l0, "before");
+  m.gp.x[mid] += 0.05;
+  detect_contacts(m, false);
+  for (Index g : {left, mid, right})
+    EXPECT_NEAR(m.contacts.length_target[find_contact(m, g, B)], l1.at(g), kGeomTol);
+  contact_forces(m, 1e-6, {});
+  std::map<Index, double> first;
+  for (Index g : {left, mid, right}) first[g] = l0.at(g) + (l1.at(g) - l0.at(g)) / kContactLengthRelaxationSteps;
+  expect_forces(first, "first step after the re-detection");
+  for (int k = 0; k < 40 * static_cast<int>(kContactLengthRelaxationSteps); ++k) contact_forces(m, 1e-6, {});
+  expect_forces(l1, "after 40 time constants");
+  for (std::size_t i = 0; i < m.contacts.size(); ++i) {
+    EXPECT_EQ(m.contacts.length[i], m.contacts.length_target[i]);
+    EXPECT_EQ(m.contacts.gap_ref[i], 0.0);
+  }
+  // Lifted 0.5 d clear of B (still within d): nothing pushes.
+  translate(m, A, 0.0, ov + 0.5 * d);
+  detect_contacts(m, false);
+  contact_forces(m, 1e-6, {});
+  for (std::size_t i = 0; i < m.contacts.size(); ++i) EXPECT_EQ(m.contacts.fn[i], 0.0);
+}
+
 TEST(ContactDetection, MissingJointMaterialNamesTheBlocks) {
   Model m = empty_model(0.01);
   add_block(m, rect(0, 0, 1, 1), BlockKind::Voussoir);
