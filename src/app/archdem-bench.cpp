@@ -42,11 +42,8 @@ double model_bytes(const Model& m) {
   const Blocks& k = m.blocks;
   b += bytes(k.gid) + bytes(k.kind) + bytes(k.material) + bytes(k.ring_offset) + bytes(k.ring_gp) +
        bytes(k.zone_offset) + bytes(k.zone_list) + bytes(k.ring_pos);
-  const Contacts& c = m.contacts;
-  b += bytes(c.corner) + bytes(c.block_a) + bytes(c.block_b) + bytes(c.e0) + bytes(c.e1) + bytes(c.type) +
-       bytes(c.xi) + bytes(c.nx) + bytes(c.ny) + bytes(c.gap) + bytes(c.gap_ref) + bytes(c.length) + bytes(c.length_target) +
-       bytes(c.joint) + bytes(c.fn) + bytes(c.fs) + bytes(c.us) + bytes(c.state) + bytes(c.failed) +
-       bytes(c.dilation) + bytes(c.twin);
+  // Contacts through THE field list (model.hpp), so a new per-contact field is counted without an edit here.
+  for_each_contact_field(m.contacts, [&](const char*, const auto& v, FieldRole) { b += bytes(v); });
   // The solver's per-gridpoint work arrays (masses, stiffness, previous forces, ...): 12 doubles + mask.
   b += double(p.size()) * (12 * sizeof(double) + 1);
   return b;
