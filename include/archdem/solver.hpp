@@ -94,6 +94,12 @@ class Solver {
   const std::vector<History>& histories() const { return histories_; }
   const std::array<double, kPhaseCount>& phase_seconds() const { return phase_s_; }
   std::int64_t remaps() const { return remaps_; }
+  // Deepest contact overlap (-gap, m) seen at the re-detections since the run (or its restart) began,
+  // and the step: the contact geometry assumes overlaps below the rounding length d (a rounded
+  // corner sunk deeper can reach past B's rounded corner). Observation only: the run is unchanged.
+  double max_overlap() const { return max_overlap_; }
+  std::int64_t max_overlap_step() const { return max_overlap_step_; }
+  double max_overlap_at_peak() const { return max_overlap_at_peak_; }  // max_overlap() when the peak was set
   // Steps whose damping sums outgrew the last step's bound and were summed again (two more collectives).
   std::int64_t damping_resums() const { return damping_resums_; }
   // Load on a group (full width, N): minus the sum of the y reactions, positive when pushing down.
@@ -145,6 +151,9 @@ class Solver {
   double dt_ = 0, time_ = 0, alpha_ = 0, ratio_ = 1, ke_ = 0, alpha_cap_ = 0;
   void set_damping_cap();  // collective: alpha_cap_ = 2 omega_1 from the current (self-weight) deflection
   std::int64_t step_ = 0, remaps_ = 0;
+  double max_overlap_ = 0, max_overlap_at_peak_ = 0;
+  std::int64_t max_overlap_step_ = -1;
+  void observe_overlap();  // collective (one max): max_overlap_ after a detection
   double peak_load_ = 0, disp_at_peak_ = 0, drop_since_ = -1, peak_raw_ = 0;
   double load_smooth_ = 0, load_smooth_at_ = -1, load_raw_ = 0;
   std::vector<History> histories_;

@@ -483,6 +483,17 @@ int main(int argc, char** argv) {
       if (monitor.first_fill_damage_load()) sum.first_fill_damage_load_kN = *monitor.first_fill_damage_load() * 1e-3;
     }
     sum.remaps = s.remaps();
+    if (global.model.rounding > 0) {
+      sum.max_overlap_over_rounding = s.max_overlap() / global.model.rounding;
+      sum.max_overlap_step = s.max_overlap_step();
+      if (has_loading) sum.max_overlap_at_peak_over_rounding = s.max_overlap_at_peak() / global.model.rounding;
+      if (root && sum.max_overlap_over_rounding > 1.0)
+        std::printf("warning: a contact overlapped by %.3g mm at step %lld, %.2f x the rounding length d = %.3g mm: "
+                    "the contact geometry assumes overlaps below d (docs/theory-contacts.md section 4); "
+                    "stiffer joints or a larger [numerics] rounding are needed for this load\n",
+                    s.max_overlap() * 1e3, static_cast<long long>(s.max_overlap_step()), sum.max_overlap_over_rounding,
+                    global.model.rounding * 1e3);
+    }
     sum.rebuilds = d.rebuilds();
     sum.damping_resums = s.damping_resums();
     for (int p = 0; p < kPhaseCount; ++p) sum.phase_seconds.emplace_back(phase_name(p), s.phase_seconds()[p]);

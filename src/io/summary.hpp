@@ -46,6 +46,11 @@ struct RunSummary {
   std::int64_t gridpoints = 0, zones = 0, contacts = 0;
   // Parallel run facts.
   std::int64_t remaps = 0, rebuilds = 0, edge_cut = 0;
+  // Deepest contact overlap at the re-detections over the rounding length d (Solver::max_overlap);
+  // above 1 the contact geometry is outside its assumptions (docs/theory-contacts.md section 4).
+  double max_overlap_over_rounding = 0;
+  std::optional<double> max_overlap_at_peak_over_rounding;  // the same up to the peak (loading runs)
+  std::int64_t max_overlap_step = -1;
   std::int64_t damping_resums = 0;  // Solver::damping_resums
   double imbalance = 1;
   std::vector<std::pair<std::string, double>> phase_seconds;  // rank 0's timers

@@ -331,6 +331,17 @@ void Solver::step(bool measure) {
     std::fill(uacc_.begin(), uacc_.end(), 0.0);
     update_timestep();
     ++remaps_;
+    observe_overlap();
+  }
+}
+
+void Solver::observe_overlap() {
+  double deepest = 0.0;
+  for (const double g : m_.contacts.gap) deepest = std::max(deepest, -g);
+  comm_.max(std::span<double>(&deepest, 1));  // a ghost's contacts are its owner's too: max is exact
+  if (deepest > max_overlap_) {
+    max_overlap_ = deepest;
+    max_overlap_step_ = step_;
   }
 }
 
@@ -516,6 +527,7 @@ double Solver::sample_load(const StageSpec& s) {
   if (load_smooth_ > peak_load_) {
     peak_load_ = load_smooth_;
     disp_at_peak_ = d;
+    max_overlap_at_peak_ = max_overlap_;
   }
   return d;
 }

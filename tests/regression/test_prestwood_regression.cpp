@@ -168,6 +168,10 @@ TEST(Prestwood, CoarseCollapseLoadAndMechanism) {
   EXPECT_NEAR(peak, kReferencePeakKN, kPeakTolerance * kReferencePeakKN);
   EXPECT_NEAR(disp, kReferenceDispAtPeakMM, kDispTolerance * kReferenceDispAtPeakMM);
   EXPECT_LT(disp, kTravelMM) << "the peak must lie inside the platen travel";
+  // The block model stays far inside the contact geometry's assumption (overlaps below the rounding
+  // length d): stiff mortar and ring-fill joints (35 GPa/m). Measured 0.037 d (0.08 mm) over the run;
+  // a quarter of d would mean a joint sinking 0.55 mm, 7x that, which only a broken contact law gives.
+  EXPECT_LT(json_number(json, "max_overlap_over_rounding"), 0.25);
   const double smoothed = smoothed_peak_kN(load, uy, first, 1e-3);
   EXPECT_NEAR(smoothed, kReferenceSmoothedPeakKN, kSmoothedTolerance * kReferenceSmoothedPeakKN);
   {  // peak passed: the mean load over the last millimetre of travel
