@@ -273,14 +273,22 @@ CaseSpec build_case(const BridgeDescription& d, BuildReport* report) {
     c.histories.push_back({"uy_" + p.name, HistoryKind::GridpointUy, "", best});
   }
 
-  // Rounding: the documented rule unless given.
+  // Rounding: the documented rule unless given. e_typ leaves the Voronoi cells out: their size is a
+  // discretisation of the fill (what a cell-size sweep varies) and a numerical parameter must not
+  // vary with it. Taken from the cells, d shrank with them as fast as the joint overlaps sigma / kn
+  // (kn = Kn / v_i), so overlap / d was set by the stress alone, and small cells resolve the stress
+  // peaks under the platen: at 5 cm, 233 kPa sank corners 1.5 d deep (docs/validation.md, section 5).
   std::vector<double> edges;
-  for (const auto& b : g.blocks)
+  bool has_structural = false;
+  for (const auto& b : g.blocks) has_structural = has_structural || b.kind != BlockKind::Cell;
+  for (const auto& b : g.blocks) {
+    if (b.kind == BlockKind::Cell && has_structural) continue;
     for (std::size_t i = 0; i < b.outline.size(); ++i) {
       const auto& p = b.outline[i];
       const auto& q = b.outline[(i + 1) % b.outline.size()];
       edges.push_back(std::hypot(q[0] - p[0], q[1] - p[1]));
     }
+  }
   std::nth_element(edges.begin(), edges.begin() + edges.size() / 2, edges.end());
   const double typical = edges[edges.size() / 2];
   double shortest = std::numeric_limits<double>::infinity();

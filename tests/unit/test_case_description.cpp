@@ -341,6 +341,23 @@ TEST(BridgeGenerator, PrestwoodMeshedGeometryFixitiesAndGroups) {
   EXPECT_DOUBLE_EQ(m.rounding, rep.rounding);
 }
 
+TEST(BridgeGenerator, RoundingLengthDoesNotVaryWithTheVoronoiCellSize) {
+  // The rounding length is a numerical parameter: across a cell-size sweep it must stay fixed, else
+  // the sweep measures d as well as the cells. The rule takes e_typ from the structural blocks only
+  // (before session 6 the 10 cm cells gave d = 0.80 mm and the 30 cm ones 2.2 mm).
+  auto d = parse_description_file(kCases + "/prestwood-el-voronoi-10cm.toml");
+  BuildReport fine, coarse;
+  (void)build_case(d, &fine);
+  d.backfill.voronoi.cell_size = 0.3;
+  (void)build_case(d, &coarse);
+  ASSERT_GT(fine.voronoi_cells, 3 * coarse.voronoi_cells);
+  EXPECT_DOUBLE_EQ(fine.typical_edge, coarse.typical_edge);
+  EXPECT_DOUBLE_EQ(fine.rounding, coarse.rounding);
+  // Prestwood's voussoir edges (0.22 m radial) set it, and the 10 cm cells' shortest edge allows it.
+  EXPECT_NEAR(fine.rounding, 0.0022, 1e-6);
+  EXPECT_LE(fine.rounding, 0.4 * fine.shortest_edge);
+}
+
 TEST(BridgeGenerator, IntradosHistoryPointsSitOnTheIntrados) {
   const auto d = parse_description_file(kCases + "/prestwood-default.toml");
   const CaseSpec c = build_case(d);
