@@ -334,6 +334,10 @@ def gather(study, cases, sdir, args):
                 hinges_end=len(s.get("hinges", [])), hinge_list_end=hinge_text(s.get("hinges", [])),
                 cracked_ring=reg.get("ring", {}).get("cracked"), slipped_ring=reg.get("ring", {}).get("slipped"),
                 cracked_fill=reg.get("fill", {}).get("cracked"), slipped_fill=reg.get("fill", {}).get("slipped"),
+                rounding_mm=(1e3 * s["rounding_m"]) if s.get("rounding_m") else None,
+                max_overlap_over_rounding=s.get("max_overlap_over_rounding"),
+                max_overlap_at_peak_over_rounding=s.get("max_overlap_at_peak_over_rounding"),
+                remaps=s.get("remaps"),
                 zones=s.get("zones"), steps=s.get("steps"), ranks=s.get("ranks"), wall_time_s=s.get("wall_time_s"))
         rows.append(row)
     keys = []

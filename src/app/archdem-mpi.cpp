@@ -485,6 +485,7 @@ int main(int argc, char** argv) {
     sum.remaps = s.remaps();
     if (global.model.rounding > 0) {
       sum.max_overlap_over_rounding = s.max_overlap() / global.model.rounding;
+      sum.rounding_m = global.model.rounding;
       sum.max_overlap_step = s.max_overlap_step();
       if (has_loading) sum.max_overlap_at_peak_over_rounding = s.max_overlap_at_peak() / global.model.rounding;
       if (root && sum.max_overlap_over_rounding > 1.0)

@@ -78,6 +78,7 @@ std::string summary_json(const RunSummary& s) {
   o << "  \"zones\": " << s.zones << ",\n";
   o << "  \"contacts\": " << s.contacts << ",\n";
   o << "  \"remaps\": " << s.remaps << ",\n";
+  o << "  \"rounding_m\": " << number(s.rounding_m) << ",\n";
   o << "  \"max_overlap_over_rounding\": " << number(s.max_overlap_over_rounding) << ",\n";
   o << "  \"max_overlap_step\": " << s.max_overlap_step << ",\n";
   o << "  \"max_overlap_at_peak_over_rounding\": " << optional_number(s.max_overlap_at_peak_over_rounding) << ",\n";
