@@ -411,6 +411,7 @@ int main(int argc, char** argv) {
       }
       if (interrupted) {
         code = 5;
+        has_loading = has_loading || st.kind == StageKind::Loading;  // the peak so far, as after a failure
         sum.status = "interrupted by signal " + std::to_string(static_cast<int>(g_stop_signal)) + " at step " +
                      std::to_string(s.steps()) + "; checkpoint " + checkpoint_path;
         break;

@@ -203,6 +203,15 @@ interrupt)
   run 1 "$mpi" "$case_file" -o "$work/refl" --max-steps 12000 --checkpoint-every 0 > /dev/null || fail "loading reference"
   run 2 "$mpi" "$case_file" -o "$work/intl" --max-steps 12000 --stop-after-steps 9000 > /dev/null 2>&1
   [[ $? == 5 ]] || fail "loading-stage interruption: expected exit 5"
+  # The interrupted run reports the peak reached so far (session 6; before, only a failed run did),
+  # which can only be below or at the uninterrupted run's.
+  "$py" - "$work/refl/summary.json" "$work/intl/summary.json" <<'PY' || fail "(c) interrupted run's summary lacks the peak so far"
+import json, sys
+a, b = (json.load(open(f)) for f in sys.argv[1:3])
+p = b.get("peak_load_kN")
+print(f"interrupted at 9000: peak so far {p!r}, uninterrupted {a['peak_load_kN']!r}")
+sys.exit(0 if p is not None and 0 < p <= a["peak_load_kN"] else 1)
+PY
   run 1 "$mpi" "$case_file" -o "$work/intl" --max-steps 12000 --restart "$work/intl/checkpoint.h5" > /dev/null ||
     fail "restart in the loading stage"
   "$py" - "$work/refl/summary.json" "$work/intl/summary.json" <<'PY' || fail "(c) summary peak differs after a restart in the loading stage"
