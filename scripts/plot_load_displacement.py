@@ -29,9 +29,14 @@ def loading_histories(run_dir, names=()):
         load = h["platen_reaction"][()] * 1e-3
         uy = h["platen_uy"][()]
         extra = {n: h[n][()] for n in names}
-    # The loading stage is the last stage; its steps follow those of the stages before it.
+    # The loading stage is the last stage; its steps follow those of the stages before it. A run stopped
+    # inside a stage (interrupted, or failed: status neither "ok" nor a used-up step budget) lists only
+    # the stages it completed, so its records past all of them are the running stage's.
     stages = summ.get("stages", [])
-    start = sum(s["steps"] for s in stages[:-1]) if len(stages) > 1 else 0
+    status = summ.get("status", "ok")
+    stopped_inside = status != "ok" and not status.startswith("stage '")
+    done = stages if stopped_inside else stages[:-1]
+    start = sum(s["steps"] for s in done)
     sel = step > start
     return summ, -uy[sel] * 1e3, load[sel], {n: v[sel] for n, v in extra.items()}
 
