@@ -30,13 +30,11 @@ def loading_histories(run_dir, names=()):
         uy = h["platen_uy"][()]
         extra = {n: h[n][()] for n in names}
     # The loading stage is the last stage; its steps follow those of the stages before it. A run stopped
-    # inside a stage (interrupted, or failed: status neither "ok" nor a used-up step budget) lists only
-    # the stages it completed, so its records past all of them are the running stage's.
+    # inside a stage (interrupted, failed) lists only the stages it completed, whose steps then fall
+    # short of the run's: its records past all of them are the running stage's.
     stages = summ.get("stages", [])
-    status = summ.get("status", "ok")
-    stopped_inside = status != "ok" and not status.startswith("stage '")
-    done = stages if stopped_inside else stages[:-1]
-    start = sum(s["steps"] for s in done)
+    listed = sum(s["steps"] for s in stages)
+    start = listed if listed < summ.get("steps", listed) else listed - (stages[-1]["steps"] if stages else 0)
     sel = step > start
     return summ, -uy[sel] * 1e3, load[sel], {n: v[sel] for n, v in extra.items()}
 

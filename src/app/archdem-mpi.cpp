@@ -399,6 +399,8 @@ int main(int argc, char** argv) {
       if (budget == 0) break;
       const std::int64_t first = (restarting && k == first_stage) ? restart_from.stage_step + 1 : 1;
       if (st.kind == StageKind::Loading && first == 1) monitor.start_loading_stage();
+      // A loading stage that has begun reports its peak, however it ends (done, failed, interrupted).
+      has_loading = has_loading || st.kind == StageKind::Loading;
       StageResult r;
       try {
         r = s.run_stage(st, budget, first);
@@ -406,17 +408,14 @@ int main(int argc, char** argv) {
         // The solver's guards agree over ranks (Communicator::any), so every rank is here. Keep
         // the last good checkpoint (no new one of a broken state) and still write the histories.
         run_failure = e.what();
-        has_loading = has_loading || st.kind == StageKind::Loading;  // report the peak reached so far
         break;
       }
       if (interrupted) {
         code = 5;
-        has_loading = has_loading || st.kind == StageKind::Loading;  // the peak so far, as after a failure
         sum.status = "interrupted by signal " + std::to_string(static_cast<int>(g_stop_signal)) + " at step " +
                      std::to_string(s.steps()) + "; checkpoint " + checkpoint_path;
         break;
       }
-      has_loading = has_loading || st.kind == StageKind::Loading;
       if (root) {
         end_line();
         std::printf("stage %s: %lld steps, %s, ratio %.3e\n", r.name.c_str(), static_cast<long long>(r.steps),

@@ -46,9 +46,9 @@ struct RunSummary {
   std::int64_t gridpoints = 0, zones = 0, contacts = 0;
   // Parallel run facts.
   std::int64_t remaps = 0, rebuilds = 0, edge_cut = 0;
+  double rounding_m = 0;  // m, the rounding length d the overlaps below are measured against
   // Deepest contact overlap at the re-detections over the rounding length d (Solver::max_overlap);
   // above 1 the contact geometry is outside its assumptions (docs/theory-contacts.md section 4).
-  double rounding_m = 0;  // the rounding length d the overlaps are measured against
   double max_overlap_over_rounding = 0;
   std::optional<double> max_overlap_at_peak_over_rounding;  // the same up to the peak (loading runs)
   std::int64_t max_overlap_step = -1;
