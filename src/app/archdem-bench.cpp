@@ -95,6 +95,24 @@ void run(const std::string& label, CaseSpec& c, int steps) {
     auto q = [&](double f) { return dts[std::min(dts.size() - 1, std::size_t(f * double(dts.size())))]; };
     std::printf("  per-gridpoint stable step (real masses): min %.3e  1%% %.3e  5%% %.3e  10%% %.3e  median %.3e s;"
                 " density_scaling = %g\n", dts.front(), q(0.01), q(0.05), q(0.10), q(0.5), c.params.density_scaling);
+    // What a target step costs in inertia: m_i' = m_i max(1, (T / dt_i)^2). The added share of the total
+    // mass is what moves the structure's periods (by about sqrt(m'/m) where the mass is added).
+    std::printf("  density scaling to T: added inertial mass (share of the total), gridpoints scaled:");
+    for (double target : {9e-6, 1.35e-5, 1.8e-5, 2.7e-5, 3.6e-5}) {
+      double total = 0, added = 0;
+      std::size_t scaled = 0;
+      for (std::size_t i = 0; i < mass.size(); ++i) {
+        total += mass[i];
+        if (!(k[i] > 0 && mass[i] > 0)) continue;
+        const double dti = 2.0 * c.params.timestep_factor * std::sqrt(mass[i] / k[i]);
+        if (dti < target) {
+          added += mass[i] * ((target / dti) * (target / dti) - 1.0);
+          ++scaled;
+        }
+      }
+      std::printf("  %.2g s: %.2f%%, %.1f%%", target, 100.0 * added / total, 100.0 * double(scaled) / double(mass.size()));
+    }
+    std::printf("\n");
   }
   double ph[kPhaseCount];
   for (int p = 0; p < kPhaseCount; ++p) ph[p] = after[p] - before[p];
