@@ -116,8 +116,8 @@ void run(const std::string& label, CaseSpec& c, int steps) {
   }
   double ph[kPhaseCount];
   for (int p = 0; p < kPhaseCount; ++p) ph[p] = after[p] - before[p];
-  std::printf("%s: %zu gridpoints, %zu zones, %zu contacts, time step %.3e s\n", label.c_str(), m.gp.size(),
-              m.zones.size(), m.contacts.size(), solver.dt());
+  std::printf("%s: %zu gridpoints, %zu zones, %zu contacts, %zu block-boundary vertices, time step %.3e s\n",
+              label.c_str(), m.gp.size(), m.zones.size(), m.contacts.size(), m.blocks.ring_gp.size(), solver.dt());
   std::printf("  %d steps in %.3f s: %.1f steps/s\n", steps, wall, steps / wall);
   std::printf("  per kernel (entity-updates/s of the kernel's own time): zones %.3e  contacts %.3e  "
               "gridpoints (integrate + body forces) %.3e\n",
