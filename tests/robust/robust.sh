@@ -267,5 +267,54 @@ PY
   grep -q ", 1 events of ratio > 0.5 (first at \[5.0" <<< "$out" || fail "load_impulses.py must find the one event"
   echo "load_impulses.py counts the impulse and the event of a synthetic run"
   ;;
+study)
+  # The study driver on a short study of the default case (0.3 mm of platen travel): "a" runs; "b"
+  # is the same model under another name and borrows a's run (a link, not a second run); "c" differs
+  # (half the platen rate) and runs. A second invocation runs nothing; the table lists all three
+  # with b's peak equal to a's; the SLURM script has one task per case. Then b gets its own model:
+  # its link is dropped, it runs, and a's results are untouched.
+  st=$work/st
+  rm -rf "$st" "$work/out"
+  mkdir -p "$st"
+  cat > "$st/short.toml" <<TOML
+name = "short"
+base = "$src/cases/prestwood/prestwood-default.toml"
+[overrides]
+"stages.1.max_displacement" = "0.3 mm"
+"histories.field_loads" = []
+[[cases]]
+name = "a"
+[[cases]]
+name = "b"
+[[cases]]
+name = "c"
+overrides = {"stages.1.velocity_y" = "-0.0005 m/s"}
+TOML
+  drive() { "$py" "$src/scripts/study.py" "$st/short.toml" --out "$work/out" --bin "$build" --np 1 --no-figures "$@"; }
+  drive > "$work/log" 2>&1 || { cat "$work/log"; fail "study run"; }
+  s=$work/out/short
+  [[ -L $s/b/run && $(readlink "$s/b/run") == ../a/run ]] || fail "b must borrow a's run (a link to ../a/run)"
+  [[ -e $s/b/case.h5 || -e $s/b/run.log ]] && fail "b was built or run although a is the same model"
+  grep -q "b: same model as short/a: its run is used" "$work/log" || fail "no message for the borrowed run"
+  [[ -f $s/c/run/summary.json && ! -L $s/c/run ]] || fail "c (another model) must run on its own"
+  a_sum=$(sha256sum < "$s/a/run/summary.json")
+  drive > "$work/log2" 2>&1 || fail "second study run"
+  [[ $(grep -c "done, skipped" "$work/log2") == 3 ]] || { cat "$work/log2"; fail "a second invocation must skip all three"; }
+  "$py" - "$s/short.csv" <<'PY' || fail "table"
+import csv, sys
+rows = {r["case"]: r for r in csv.DictReader(open(sys.argv[1]))}
+assert set(rows) == {"a", "b", "c"}, rows.keys()
+assert all(rows[k]["state"] == "done" for k in rows), [rows[k]["state"] for k in rows]
+assert rows["a"]["peak_load_kN"] == rows["b"]["peak_load_kN"] != "", (rows["a"]["peak_load_kN"], rows["b"]["peak_load_kN"])
+assert rows["c"]["peak_load_kN"] not in ("", rows["a"]["peak_load_kN"]), rows["c"]["peak_load_kN"]
+PY
+  drive --slurm > "$work/log3" 2>&1 || fail "--slurm"
+  grep -q "^#SBATCH --array=0-2" "$s/slurm/short.sbatch" || fail "SLURM array of 3 tasks"
+  sed -i 's/^name = "b"$/name = "b"\noverrides = {"stages.1.velocity_y" = "-0.002 m\/s"}/' "$st/short.toml"
+  drive --only b > "$work/log4" 2>&1 || { cat "$work/log4"; fail "b with its own model"; }
+  [[ ! -L $s/b/run && -f $s/b/run/summary.json ]] || fail "b must now run on its own"
+  [[ $(sha256sum < "$s/a/run/summary.json") == "$a_sum" && -f $s/a/run/results.h5 ]] || fail "a's results changed"
+  echo "study driver: a twin borrows the run, reruns skip, table and SLURM script complete, a changed case runs alone"
+  ;;
 *) fail "unknown check" ;;
 esac
