@@ -9,10 +9,12 @@
 
 namespace archdem::build {
 
-double default_rounding(double typical_edge, double shortest_edge) {
-  // Itasca: d about 1% of a typical block edge; contacts need d below half the shortest edge (2d <=
-  // edge, method-notes.md), 0.4 keeps a margin.
-  return std::min(0.01 * typical_edge, 0.4 * shortest_edge);
+double default_rounding(double typical_edge, double shortest_edge, double overlap_at_reference) {
+  // Itasca: d about 1% of a typical block edge; and at least the overlap of the softest joint at the
+  // reference stress, because the rounded-corner geometry assumes overlaps below d (past it a corner's
+  // gap and normal jump: docs/theory-contacts.md section 4). Contacts need d below half the shortest
+  // edge (2d <= edge, method-notes.md), 0.4 keeps a margin.
+  return std::min(std::max(0.01 * typical_edge, overlap_at_reference), 0.4 * shortest_edge);
 }
 
 double fill_surface_y(const BridgeDescription& d, const BridgeGeometry& g, double x) {
@@ -306,8 +308,14 @@ CaseSpec build_case(const BridgeDescription& d, BuildReport* report) {
                                (m.gp.x0[t[2]] - m.gp.x0[t[0]]) * (m.gp.y0[t[1]] - m.gp.y0[t[0]]));
     smallest_zone = std::min(smallest_zone, area);
   }
+  // The softest joint in the model: where overlaps are deepest for a given stress. The cell joints of
+  // a Voronoi fill (kn = Kn / v_i, paper Table 3) are the softest by two orders of magnitude, and their
+  // overlap at a given stress grows with the cell size: 2 mm at 200 kPa for 10 cm cells, 7.5 mm for 75 cm.
+  double softest_kn = std::numeric_limits<double>::infinity();
+  for (const auto& j : m.joint_materials) softest_kn = std::min(softest_kn, j.kn);
+  const double overlap = std::isfinite(softest_kn) ? d.rounding_reference_stress / softest_kn : 0.0;
   const bool rule = d.rounding <= 0;
-  m.rounding = rule ? default_rounding(typical, shortest) : d.rounding;
+  m.rounding = rule ? default_rounding(typical, shortest, overlap) : d.rounding;
   if (!rule && m.rounding >= 0.5 * shortest)
     throw InputError(d.source_file + ": key 'numerics.rounding': " + std::to_string(m.rounding) +
                      " m is not below half the shortest block edge (" + std::to_string(shortest) + " m)");
@@ -320,6 +328,8 @@ CaseSpec build_case(const BridgeDescription& d, BuildReport* report) {
     report->shortest_edge = shortest;
     report->smallest_zone_area = smallest_zone;
     report->typical_edge = typical;
+    report->softest_kn = std::isfinite(softest_kn) ? softest_kn : 0.0;
+    report->overlap_at_reference = overlap;
     report->rounding = m.rounding;
     report->rounding_from_rule = rule;
     report->min_angle_deg = mr.min_angle_deg;

@@ -37,6 +37,8 @@ struct BuildReport {
   double shortest_edge = 0;        // m, shortest block boundary edge between gridpoints
   double smallest_zone_area = 0;   // m^2
   double typical_edge = 0;         // m, median block outline edge (the rounding rule's "typical edge")
+  double softest_kn = 0;           // Pa/m, the smallest normal stiffness of the joints in the model
+  double overlap_at_reference = 0; // m, reference stress / softest_kn (the rule's overlap term)
   double rounding = 0;             // m, used
   bool rounding_from_rule = true;  // false when given in [numerics]
   double min_angle_deg = 0, max_edge = 0;
@@ -45,7 +47,8 @@ struct BuildReport {
 // The whole pipeline. Throws InputError for descriptions that cannot be built.
 CaseSpec build_case(const BridgeDescription& d, BuildReport* report = nullptr);
 
-// The default rounding rule (docs/case-format.md): min(0.01 * typical edge, 0.4 * shortest edge).
-double default_rounding(double typical_edge, double shortest_edge);
+// The default rounding rule (docs/case-format.md):
+// min(max(0.01 * typical edge, overlap at the reference stress), 0.4 * shortest edge).
+double default_rounding(double typical_edge, double shortest_edge, double overlap_at_reference);
 
 }  // namespace archdem::build
