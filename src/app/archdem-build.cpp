@@ -71,12 +71,14 @@ int main(int argc, char** argv) {
     std::printf("shortest edge  %.6g m\n", rep.shortest_edge);
     std::printf("smallest zone  %.6g m^2\n", rep.smallest_zone_area);
     std::printf("rounding       %.6g m (%s)\n", rep.rounding,
-                rep.rounding_from_rule
-                    ? "rule: min(max(0.01 * typical edge, reference stress / softest kn), 0.4 * shortest edge)"
-                    : "given in [numerics]");
+                !rep.rounding_from_rule               ? "given in [numerics]"
+                : desc.rounding_reference_stress > 0 ? "rule: min(max(0.01 * typical edge, reference stress / softest kn), "
+                                                       "0.4 * shortest edge)"
+                                                     : "rule: min(0.01 * typical edge, 0.4 * shortest edge)");
     std::printf("typical edge   %.6g m\n", rep.typical_edge);
-    std::printf("softest kn     %.6g Pa/m: overlap %.6g m at %.6g Pa (rounding_reference_stress)\n", rep.softest_kn,
-                rep.overlap_at_reference, desc.rounding_reference_stress);
+    if (desc.rounding_reference_stress > 0)
+      std::printf("softest kn     %.6g Pa/m: overlap %.6g m at %.6g Pa (rounding_reference_stress)\n", rep.softest_kn,
+                  rep.overlap_at_reference, desc.rounding_reference_stress);
     if (rep.overlap_at_reference > rep.rounding)
       std::printf("warning: the rounding length %.6g m is below the overlap %.6g m of the softest joint at the "
                   "reference stress: the contact geometry assumes overlaps below d (docs/case-format.md)\n",

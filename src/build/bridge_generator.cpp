@@ -310,7 +310,10 @@ CaseSpec build_case(const BridgeDescription& d, BuildReport* report) {
   }
   // The softest joint in the model: where overlaps are deepest for a given stress. The cell joints of
   // a Voronoi fill (kn = Kn / v_i, paper Table 3) are the softest by two orders of magnitude, and their
-  // overlap at a given stress grows with the cell size: 2 mm at 200 kPa for 10 cm cells, 7.5 mm for 75 cm.
+  // overlap at a given stress grows with the cell size: 1 mm at 200 kPa for 10 cm cells, 7.5 mm for 75 cm.
+  // The overlap term counts only when [numerics] rounding_reference_stress is given (default 0): on
+  // the Prestwood cell-size sweep it cleaned the 30 cm case, half-cleaned the 20 cm one and put
+  // impulses into the 50 cm one (docs/validation.md section 5), so it is an option, not the default.
   double softest_kn = std::numeric_limits<double>::infinity();
   for (const auto& j : m.joint_materials) softest_kn = std::min(softest_kn, j.kn);
   const double overlap = std::isfinite(softest_kn) ? d.rounding_reference_stress / softest_kn : 0.0;

@@ -651,7 +651,8 @@ BridgeDescription parse_description(const std::string& text, const std::string& 
     if (ri <= 0) nt->fail("ratio_interval", "must be positive");
     p.ratio_interval = ri;
     d.rounding = nt->non_negative("rounding", Dim::Length, 0.0);
-    d.rounding_reference_stress = nt->positive("rounding_reference_stress", Dim::Stress, d.rounding_reference_stress);
+    d.rounding_reference_stress =
+        nt->non_negative("rounding_reference_stress", Dim::Stress, d.rounding_reference_stress);
     nt->check_unknown();
   }
 

@@ -101,8 +101,9 @@ struct BridgeDescription {
   std::vector<double> field_loads;  // N, full width, strictly increasing (empty = none)
   SolverParams params;
   double rounding = 0;       // m, 0 = default rule (docs/case-format.md)
-  // Pa: the rule's d covers the overlap of the softest joint at this normal stress (docs/case-format.md)
-  double rounding_reference_stress = 400e3;
+  // Pa, 0 = off: when given, the rule's d also covers the overlap of the softest joint at this normal
+  // stress (docs/case-format.md; off by default: on the Prestwood sweep it did not pay, validation.md 5)
+  double rounding_reference_stress = 0;
 
   Index material_index(const std::string& name) const;  // -1 if absent
 };

@@ -231,20 +231,20 @@ TEST(Prestwood, DensityScalingKeepsTheCoarsePeakLoad) {
 }
 
 // A Voronoi fill (tests/regression/prestwood-voronoi-regression.toml: the bridge with elastic Voronoi
-// cells of 50 cm, model 3, zones 0.2 m, platen at 2.5 mm/s, stop at 35 mm or a 20 % load drop), one
-// rank, about 960 000 steps (145 s here). It guards the cell-joint contacts and, above all, that the load
+// cells of 50 cm, model 3, zones 0.2 m, platen at 2.5 mm/s, stop at 25 mm or a 20 % load drop), one
+// rank, about 690 000 steps (90 s here). It guards the cell-joint contacts and, above all, that the load
 // curve of a Voronoi fill carries no impulses: until the lone-corner fix (session 3, docs/theory-
 // contacts.md section 3) corners that were apart at a detection sank into the faces with no force and
 // met the whole overlap in one step, which put spikes on the load (on this case a largest sample 1.18x
 // the 1-mm-mean peak; on the 30 cm cells at 1 mm/s 2990 kN against a 240 kN curve).
-// Reference: this file's own run (serial, Release, GCC 12) on the session-7 rounding rule: d = 10 mm,
-// the overlap of the 50 cm cells' joints (kn = 20 MPa / 0.5 m) at 400 kPa (docs/case-format.md):
-// smoothed peak 279.7 kN at 25.8 mm, 1-mm-mean peak 279.4 kN, largest load sample past 0.1 mm of
-// travel 283.5 kN (1.01x), deepest overlap 0.55 d, the 1-mm mean down to 250 kN (-10 %) at 28 mm,
-// hinges at the end 6 e, 19 i, 28 e, 38 i. With d = 2.2 mm (session 5 and 6 rules) the same case gave
-// 272.3 kN at 19.7 mm with overlaps of 2.3 d. The earlier reference, 247.0 kN at 12.6 mm, came from
-// corners measured from their points, whose gap jumped by up to 0.6 d where a corner passed from B's
-// flat part to B's rounded corner (docs/validation.md section 5).
+// Reference: this file's own run (serial, Release, GCC 12) on the engine with rounded corners measured
+// from their arcs and contact lengths that follow a re-detection gradually (session 5,
+// docs/theory-contacts.md sections 2 and 3): smoothed peak 272.3 kN at 19.7 mm, 1-mm-mean peak
+// 271.5 kN, largest load sample past 0.1 mm of travel 276.1 kN (1.02x), last millimetre -6 %, hinges
+// at the end 6 e, 19 i, 28 e, 37 i. The earlier reference, 247.0 kN at 12.6 mm (1-mm mean 244.2),
+// came from corners measured from their points, whose gap jumped by up to 0.6 d where a corner passed
+// from B's flat part to B's rounded corner (docs/validation.md section 5); with only 25 cells of
+// 50 cm the fill of this variant is the most sensitive to that, the 30 cm case moved +4 %, model 1 not.
 TEST(Prestwood, VoronoiFillCollapseWithoutImpulses) {
   const std::filesystem::path dir = std::filesystem::path(ARCHDEM_BINARY_DIR) / "regression-prestwood-voronoi";
   std::filesystem::remove_all(dir);
@@ -257,27 +257,22 @@ TEST(Prestwood, VoronoiFillCollapseWithoutImpulses) {
   const std::size_t first = r.first;
   // Bands as for the block case above (deterministic run; the bands absorb compiler round-off through
   // the contact chatter): 5 % on the smoothed peak, 3 % on the 1-mm mean.
-  EXPECT_NEAR(json_number(json, "peak_load_kN"), 279.7, 0.05 * 279.7);
+  EXPECT_NEAR(json_number(json, "peak_load_kN"), 272.3, 0.05 * 272.3);
   const double mean_peak = smoothed_peak_kN(load, uy, first, 1e-3);
-  EXPECT_NEAR(mean_peak, 279.4, 0.03 * 279.4);
+  EXPECT_NEAR(mean_peak, 271.5, 0.03 * 271.5);
   // No impulses: past the first 0.1 mm of travel (the start-up transient of the prescribed velocity),
-  // no load sample above 1.15x the 1-mm-mean peak (measured 1.01; 1.18 with the lone-corner defect, 1.27
+  // no load sample above 1.15x the 1-mm-mean peak (measured 1.02; 1.18 with the lone-corner defect, 1.27
   // with arc-measured corners whose lengths jumped at re-detections).
   double largest = 0;
   for (std::size_t k = first; k < load.size(); ++k)
     if (uy[first] - uy[k] > 1e-4) largest = std::max(largest, load[k] * 1e-3);
   EXPECT_LE(largest, 1.15 * mean_peak) << "a load impulse of " << largest << " kN on a " << mean_peak << " kN curve";
-  {  // peak passed: past the peak the 1-mm mean falls at least 5 % below it (measured 250 kN at 28 mm,
-     // -10 %; the curve then recovers to 266 kN by 35 mm, so the last millimetre is not the test)
-    const double peak = json_number(json, "peak_load_kN"), at = json_number(json, "displacement_at_peak_mm") * 1e-3;
-    double lowest = peak * 1e3, sum = 0;
-    std::size_t lo = first;
-    for (std::size_t hi = first; hi < load.size(); ++hi) {
-      sum += load[hi];
-      while (uy[lo] - uy[hi] > 1e-3) sum -= load[lo++];
-      if (uy[first] - uy[lo] > at) lowest = std::min(lowest, sum / static_cast<double>(hi - lo + 1));
-    }
-    EXPECT_LT(lowest * 1e-3, 0.95 * peak) << "the load has not fallen after the peak";
+  {  // peak passed: the last millimetre at least 5 % below the smoothed peak (measured 256 kN, -6 %)
+    double sum = 0;
+    int n = 0;
+    for (std::size_t k = load.size(); k-- > first && uy[k] - uy.back() < 1e-3;) { sum += load[k]; ++n; }
+    ASSERT_GT(n, 0);
+    EXPECT_LT(sum / n * 1e-3, 0.95 * json_number(json, "peak_load_kN")) << "the load has not fallen after the peak";
   }
   // Four hinges alternating at the end, one of them under or next to the platen.
   const auto mech = json_hinges(json, "hinges");

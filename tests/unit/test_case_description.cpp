@@ -341,17 +341,12 @@ TEST(BridgeGenerator, PrestwoodMeshedGeometryFixitiesAndGroups) {
   EXPECT_DOUBLE_EQ(m.rounding, rep.rounding);
 }
 
-TEST(BridgeGenerator, RoundingLengthCoversTheCellJointOverlapElseStaysFixed) {
-  // The rounding length is a numerical parameter with two jobs (docs/case-format.md): resolve the
-  // corners (1 % of the structure's typical edge, from the blocks that are not cells, so that it does
-  // not follow the cells: before session 6 the 10 cm cells gave d = 0.80 mm), and stay above the
-  // overlap of the softest joint at the reference stress (400 kPa), because the contact geometry
-  // assumes overlaps below d. The cell joints' kn = Kn / v_i makes that overlap grow with the cell
-  // size: 2 mm at 10 cm (below the 2.2 mm of the voussoirs' 1 %), 4 mm at 20 cm, 6 mm at 30 cm. A
-  // 20 cm case at 2.2 mm overlapped 1.86 d under the platen and lost its quasi-static state for 4 mm
-  // of travel (docs/validation.md, section 5).
+TEST(BridgeGenerator, RoundingLengthDoesNotVaryWithTheVoronoiCellSize) {
+  // The rounding length is a numerical parameter: across a cell-size sweep it must stay fixed, else
+  // the sweep measures d as well as the cells. The rule takes e_typ from the structural blocks only
+  // (before session 6 the 10 cm cells gave d = 0.80 mm and the 30 cm ones 2.2 mm).
   auto d = parse_description_file(kCases + "/prestwood-el-voronoi-10cm.toml");
-  BuildReport r10, r20, r30, soft;
+  BuildReport r10, r20, r30;
   (void)build_case(d, &r10);
   d.backfill.voronoi.cell_size = 0.2;
   d.joints[static_cast<int>(InterfaceKind::BackfillBackfill)].joint.kn = 20e6 / 0.2;
@@ -361,19 +356,45 @@ TEST(BridgeGenerator, RoundingLengthCoversTheCellJointOverlapElseStaysFixed) {
   (void)build_case(d, &r30);
   ASSERT_GT(r10.voronoi_cells, 3 * r30.voronoi_cells);
   EXPECT_DOUBLE_EQ(r10.typical_edge, r30.typical_edge);
-  // 10 cm: the voussoirs' radial edges (0.22 m) set it; the cell joints (200 MPa/m) overlap 2 mm at 400 kPa.
+  EXPECT_DOUBLE_EQ(r10.rounding, r20.rounding);
+  EXPECT_DOUBLE_EQ(r10.rounding, r30.rounding);
+  // Prestwood's voussoir edges (0.22 m radial) set it, and the cells' shortest edges allow it.
+  EXPECT_DOUBLE_EQ(r10.rounding, 0.01 * r10.typical_edge);
+  EXPECT_NEAR(r10.rounding, 0.0022, 1e-6);
+  for (const BuildReport* r : {&r10, &r20, &r30}) EXPECT_LE(r->rounding, 0.4 * r->shortest_edge);
+}
+
+TEST(BridgeGenerator, RoundingReferenceStressMakesTheRoundingCoverTheSoftestJointsOverlap) {
+  // Option (off by default): [numerics] rounding_reference_stress = sigma makes d at least the overlap
+  // sigma / kn of the softest joint, which the contact geometry assumes below d. The cell joints'
+  // kn = Kn / v_i makes that overlap grow with the cell size: at 400 kPa 2 mm at 10 cm (below the
+  // 2.2 mm of the voussoirs' 1 %, so d stays), 4 mm at 20 cm, 6 mm at 30 cm, 4 mm at 10 cm with
+  // Kn = 10 MPa. The stiff joints (35 GPa/m) would need 11 um and never count.
+  auto d = parse_description_file(kCases + "/prestwood-el-voronoi-10cm.toml");
+  d.rounding_reference_stress = 400e3;
+  BuildReport r10, r20, r30, soft, block;
+  (void)build_case(d, &r10);
+  d.backfill.voronoi.cell_size = 0.2;
+  d.joints[static_cast<int>(InterfaceKind::BackfillBackfill)].joint.kn = 20e6 / 0.2;
+  (void)build_case(d, &r20);
+  d.backfill.voronoi.cell_size = 0.3;
+  d.joints[static_cast<int>(InterfaceKind::BackfillBackfill)].joint.kn = 20e6 / 0.3;
+  (void)build_case(d, &r30);
   EXPECT_DOUBLE_EQ(r10.softest_kn, 20e6 / 0.1);
   EXPECT_NEAR(r10.overlap_at_reference, 2.0e-3, 1e-12);
   EXPECT_DOUBLE_EQ(r10.rounding, 0.01 * r10.typical_edge);
-  EXPECT_NEAR(r10.rounding, 0.0022, 1e-6);
-  // 20 and 30 cm: the overlap sets it.
   EXPECT_NEAR(r20.rounding, 4.0e-3, 1e-12);
   EXPECT_NEAR(r30.rounding, 6.0e-3, 1e-12);
-  for (const BuildReport* r : {&r10, &r20, &r30}) EXPECT_LE(r->rounding, 0.4 * r->shortest_edge);
-  // A softer joint at 10 cm (the stiffness sweep's kn * v_i = 10 MPa) doubles the overlap: 4 mm.
   d = parse_description_file(kCases + "/prestwood-el-voronoi-10cm-kn10.toml");
+  d.rounding_reference_stress = 400e3;
   (void)build_case(d, &soft);
   EXPECT_NEAR(soft.rounding, 4.0e-3, 1e-12);
+  d = parse_description_file(kCases + "/prestwood-default.toml");
+  BuildReport plain;
+  (void)build_case(d, &plain);
+  d.rounding_reference_stress = 400e3;
+  (void)build_case(d, &block);
+  EXPECT_DOUBLE_EQ(block.rounding, plain.rounding);
 }
 
 TEST(BridgeGenerator, IntradosHistoryPointsSitOnTheIntrados) {
