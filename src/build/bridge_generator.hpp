@@ -48,7 +48,8 @@ struct BuildReport {
 CaseSpec build_case(const BridgeDescription& d, BuildReport* report = nullptr);
 
 // The default rounding rule (docs/case-format.md):
-// min(max(0.01 * typical edge, overlap at the reference stress), 0.4 * shortest edge).
+// min(max(0.01 * typical edge, overlap at the reference stress), 0.4 * shortest edge); the overlap is 0
+// unless [numerics] rounding_reference_stress is given.
 double default_rounding(double typical_edge, double shortest_edge, double overlap_at_reference);
 
 }  // namespace archdem::build
