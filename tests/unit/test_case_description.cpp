@@ -2,6 +2,7 @@
 #include <gtest/gtest.h>
 
 #include <algorithm>
+#include <array>
 #include <cmath>
 #include <filesystem>
 #include <fstream>
@@ -341,19 +342,31 @@ TEST(BridgeGenerator, PrestwoodMeshedGeometryFixitiesAndGroups) {
   EXPECT_DOUBLE_EQ(m.rounding, rep.rounding);
 }
 
+namespace {
+
+// The 10 cm elastic Voronoi case rebuilt at 10, 20 and 30 cm cells, the cell joints' kn rescaled as
+// the parser does (kn = kn_times_cell_size / v_i), with the rule's reference stress given (0 = off).
+std::array<BuildReport, 3> rounding_at_cell_sizes(double reference_stress) {
+  auto d = parse_description_file(kCases + "/prestwood-el-voronoi-10cm.toml");
+  d.rounding_reference_stress = reference_stress;
+  auto& bb = d.joints[static_cast<int>(InterfaceKind::BackfillBackfill)];
+  std::array<BuildReport, 3> r;
+  const double sizes[3] = {0.1, 0.2, 0.3};
+  for (int k = 0; k < 3; ++k) {
+    d.backfill.voronoi.cell_size = sizes[k];
+    bb.joint.kn = bb.kn_times_size / sizes[k];
+    (void)build_case(d, &r[k]);
+  }
+  return r;
+}
+
+}  // namespace
+
 TEST(BridgeGenerator, RoundingLengthDoesNotVaryWithTheVoronoiCellSize) {
   // The rounding length is a numerical parameter: across a cell-size sweep it must stay fixed, else
   // the sweep measures d as well as the cells. The rule takes e_typ from the structural blocks only
   // (before session 6 the 10 cm cells gave d = 0.80 mm and the 30 cm ones 2.2 mm).
-  auto d = parse_description_file(kCases + "/prestwood-el-voronoi-10cm.toml");
-  BuildReport r10, r20, r30;
-  (void)build_case(d, &r10);
-  d.backfill.voronoi.cell_size = 0.2;
-  d.joints[static_cast<int>(InterfaceKind::BackfillBackfill)].joint.kn = 20e6 / 0.2;
-  (void)build_case(d, &r20);
-  d.backfill.voronoi.cell_size = 0.3;
-  d.joints[static_cast<int>(InterfaceKind::BackfillBackfill)].joint.kn = 20e6 / 0.3;
-  (void)build_case(d, &r30);
+  const auto [r10, r20, r30] = rounding_at_cell_sizes(0.0);
   ASSERT_GT(r10.voronoi_cells, 3 * r30.voronoi_cells);
   EXPECT_DOUBLE_EQ(r10.typical_edge, r30.typical_edge);
   EXPECT_DOUBLE_EQ(r10.rounding, r20.rounding);
@@ -370,22 +383,14 @@ TEST(BridgeGenerator, RoundingReferenceStressMakesTheRoundingCoverTheSoftestJoin
   // kn = Kn / v_i makes that overlap grow with the cell size: at 400 kPa 2 mm at 10 cm (below the
   // 2.2 mm of the voussoirs' 1 %, so d stays), 4 mm at 20 cm, 6 mm at 30 cm, 4 mm at 10 cm with
   // Kn = 10 MPa. The stiff joints (35 GPa/m) would need 11 um and never count.
-  auto d = parse_description_file(kCases + "/prestwood-el-voronoi-10cm.toml");
-  d.rounding_reference_stress = 400e3;
-  BuildReport r10, r20, r30, soft, block;
-  (void)build_case(d, &r10);
-  d.backfill.voronoi.cell_size = 0.2;
-  d.joints[static_cast<int>(InterfaceKind::BackfillBackfill)].joint.kn = 20e6 / 0.2;
-  (void)build_case(d, &r20);
-  d.backfill.voronoi.cell_size = 0.3;
-  d.joints[static_cast<int>(InterfaceKind::BackfillBackfill)].joint.kn = 20e6 / 0.3;
-  (void)build_case(d, &r30);
+  const auto [r10, r20, r30] = rounding_at_cell_sizes(400e3);
+  BuildReport soft, block;
   EXPECT_DOUBLE_EQ(r10.softest_kn, 20e6 / 0.1);
   EXPECT_NEAR(r10.overlap_at_reference, 2.0e-3, 1e-12);
   EXPECT_DOUBLE_EQ(r10.rounding, 0.01 * r10.typical_edge);
   EXPECT_NEAR(r20.rounding, 4.0e-3, 1e-12);
   EXPECT_NEAR(r30.rounding, 6.0e-3, 1e-12);
-  d = parse_description_file(kCases + "/prestwood-el-voronoi-10cm-kn10.toml");
+  auto d = parse_description_file(kCases + "/prestwood-el-voronoi-10cm-kn10.toml");
   d.rounding_reference_stress = 400e3;
   (void)build_case(d, &soft);
   EXPECT_NEAR(soft.rounding, 4.0e-3, 1e-12);
