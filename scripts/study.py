@@ -272,12 +272,12 @@ def forget_if_changed(case, d):
 
 
 def prepare_case(case, d, bindir, log):
-    """Writes description.toml and builds case.h5 when it is missing or the description changed."""
+    """Writes description.toml and builds case.h5 when either is missing (run_case has already made a
+    changed description forget its case file and results)."""
     d.mkdir(parents=True, exist_ok=True)
     text = description_text(case)
     desc = d / "description.toml"
     h5 = d / "case.h5"
-    forget_if_changed(case, d)
     if desc.exists() and h5.exists():
         return True
     desc.write_text(text)
