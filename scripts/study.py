@@ -37,9 +37,18 @@ interruption; an interrupted case restarts from run/checkpoint.h5 with --restart
 case's description rebuilds it and discards its old results. A case whose model (its description
 but for the name) is a finished case of any study under OUT is not run again: its run/ becomes a
 link to that case's run (seed 1 of the seeds study is the 10 cm case of models 2 and 3).
+
+A run records the engine that made it in run/engine.json: the SHA-256 of the archdem-build and
+archdem-mpi binaries (the library is linked statically, so the two files are the whole engine) and
+their version line. A finished run made by other binaries than --bin's is "stale": it is kept and
+listed as such (column engine_stale of the table, a warning when a case is skipped), is not borrowed
+as a twin, and is never restarted from its checkpoint (a run must be one engine's);
+--rerun-stale discards such runs and runs them again. Runs made before engines were recorded have
+no record: they count as done, with a note.
 """
 import argparse
 import csv
+import hashlib
 import json
 import os
 import pathlib
@@ -224,6 +233,48 @@ def mpi_env():
     return env
 
 
+_ENGINES = {}
+
+
+def engine_identity(bindir):
+    """What makes the results: the two binaries' SHA-256 (short) and the version line, or None when
+    the binaries are not there (a --gather on a machine without a build)."""
+    bindir = pathlib.Path(bindir).resolve()
+    if bindir not in _ENGINES:
+        h = hashlib.sha256()
+        try:
+            for exe in ("archdem-build", "archdem-mpi"):
+                h.update((bindir / exe).read_bytes())
+            version = subprocess.run([str(bindir / "archdem-mpi"), "--version"], capture_output=True,
+                                     text=True, timeout=60).stdout.strip()
+            _ENGINES[bindir] = dict(engine=h.hexdigest()[:16], version=version, bin=str(bindir))
+        except (OSError, subprocess.SubprocessError):
+            _ENGINES[bindir] = None
+    return _ENGINES[bindir]
+
+
+def recorded_engine(d):
+    """The engine recorded by the run in d (through a borrowed link too), or None."""
+    try:
+        return json.loads((d / "run" / "engine.json").read_text()).get("engine")
+    except (OSError, ValueError, AttributeError):
+        return None
+
+
+def is_stale(d, engine):
+    rec = recorded_engine(d)
+    return engine is not None and rec is not None and rec != engine["engine"]
+
+
+def discard_run(d):
+    """Drops a case's results and case file (a borrowed link only, never the twin's files)."""
+    if (d / "run").is_symlink():
+        (d / "run").unlink()
+    for f in ("summary.json", "results.h5", "results.xdmf", "checkpoint.h5", "engine.json"):
+        (d / "run" / f).unlink(missing_ok=True)
+    (d / "case.h5").unlink(missing_ok=True)
+
+
 def run_logged(cmd, log, prefix, env=None):
     """Runs cmd, copying its output to the log file and to the terminal (progress lines included)."""
     with open(log, "ab") as lf:
@@ -263,11 +314,7 @@ def forget_if_changed(case, d):
     desc = d / "description.toml"
     if not desc.exists() or desc.read_text() == description_text(case):
         return
-    if (d / "run").is_symlink():
-        (d / "run").unlink()
-    for f in ("summary.json", "results.h5", "results.xdmf", "checkpoint.h5"):
-        (d / "run" / f).unlink(missing_ok=True)
-    (d / "case.h5").unlink(missing_ok=True)
+    discard_run(d)
     desc.unlink()
 
 
@@ -293,14 +340,16 @@ def model_text(doc):
     return toml_dump(doc)
 
 
-def find_twin(case, d, out_root):
-    """A finished case elsewhere under out_root (any study) with the same model as `case`, or None."""
+def find_twin(case, d, out_root, engine=None):
+    """A finished case elsewhere under out_root (any study) with the same model as `case`, made by
+    `engine` (or with no engine record), or None."""
     mine = model_text(tomllib.loads(toml_dump(case.description()))) if tomllib else None
     if mine is None:
         return None
     for desc in sorted(out_root.glob("*/*/description.toml")):
         od = desc.parent
-        if od.resolve() == d.resolve() or (od / "run").is_symlink() or case_state(od) != "done":
+        if (od.resolve() == d.resolve() or (od / "run").is_symlink() or case_state(od) != "done"
+                or is_stale(od, engine)):
             continue
         try:
             if model_text(load_toml_or_json(desc)) == mine:
@@ -310,13 +359,13 @@ def find_twin(case, d, out_root):
     return None
 
 
-def borrow_twin(case, d, out_root, prefix=""):
+def borrow_twin(case, d, out_root, prefix="", engine=None):
     """A case with no run of its own whose model has already been run in another case (the seeds
     study's seed 1 is model 2's and model 3's 10 cm case): its run/ becomes a link to that run, so the
     tables and figures of both studies show it and it is not computed twice. Returns the twin or None."""
     if d.exists() and (case_state(d) != "new" or (d / "run").is_symlink()):
         return None
-    twin = find_twin(case, d, out_root)
+    twin = find_twin(case, d, out_root, engine)
     if twin is None:
         return None
     d.mkdir(parents=True, exist_ok=True)
@@ -333,18 +382,40 @@ def borrow_twin(case, d, out_root, prefix=""):
 def run_case(case, d, args, bindir, index, total):
     prefix = f"[{index + 1}/{total}] {case.name}: "
     log = d / "run.log"
+    engine = engine_identity(bindir)
     if d.exists():
         forget_if_changed(case, d)
-    borrow_twin(case, d, d.parent.parent, prefix)
+        if is_stale(d, engine) and args.rerun_stale:
+            print(f"{prefix}made by another engine ({recorded_engine(d)}, now {engine['engine']}): "
+                  "discarded (--rerun-stale)", flush=True)
+            discard_run(d)
+    borrow_twin(case, d, d.parent.parent, prefix, engine)
     state = case_state(d) if d.exists() else "new"
+    stale = is_stale(d, engine)
     if state == "done" or (state == "failed" and not args.retry_failed):
-        print(f"{prefix}{state}, skipped")
+        note = ""
+        if stale:
+            note = (f" (made by another engine: {recorded_engine(d)}, --bin is {engine['engine']}; "
+                    "--rerun-stale runs it again)")
+        elif recorded_engine(d) is None:
+            note = " (no engine record: run made before study.py recorded engines)"
+        print(f"{prefix}{state}, skipped{note}")
         return state
+    if stale:
+        # A restart would continue another engine's run with this one: the result would be neither's.
+        print(f"{prefix}{state} run of another engine ({recorded_engine(d)}, --bin is {engine['engine']}): "
+              "not restarted; --rerun-stale starts it over")
+        return "stale"
+    if state == "new" and d.exists():
+        discard_run(d)  # a case file left by an earlier build may be another builder's: build it again
     print(f"{prefix}building case file", flush=True)
     if not prepare_case(case, d, bindir, log):
         print(f"{prefix}archdem-build failed (see {log})")
         return "failed"
     state = case_state(d)
+    if state not in ("interrupted", "partial") and engine is not None:  # a fresh run: record its engine
+        (d / "run").mkdir(parents=True, exist_ok=True)
+        (d / "run" / "engine.json").write_text(json.dumps(engine, indent=1) + "\n")
     cmd = [bindir / "archdem-mpi", d / "case.h5", "-o", d / "run", "--checkpoint-every", str(args.checkpoint_every)]
     if state in ("interrupted", "partial"):
         cmd += ["--restart", d / "run" / "checkpoint.h5"]
@@ -377,11 +448,13 @@ def near_platen(hs, xp, tol):
 
 def gather(study, cases, sdir, args):
     rows = []
+    engine = engine_identity(args.bin)
     for case in cases:
         d = sdir / case.name
-        borrow_twin(case, d, sdir.parent, f"  {case.name}: ")
+        borrow_twin(case, d, sdir.parent, f"  {case.name}: ", engine)
         row = dict(case=case.name, parameter=case.parameter or "", value=case.label if case.label is not None else "",
-                   state=case_state(d) if d.exists() else "new")
+                   state=case_state(d) if d.exists() else "new",
+                   engine=recorded_engine(d) or "", engine_stale="yes" if is_stale(d, engine) else "")
         summ = d / "run" / "summary.json"
         if summ.exists():
             s = json.loads(summ.read_text())
@@ -422,6 +495,11 @@ def gather(study, cases, sdir, args):
         print(f"  {r['case']:<28} {r['state']:<11} peak {pk if pk is None else f'{pk:8.1f} kN'}"
               f"  at {r.get('displacement_at_peak_mm') or float('nan'):6.2f} mm"
               f"  hinges@peak {r.get('hinge_list_at_peak', '')}")
+    engines = {r["engine"] for r in rows if r.get("peak_load_kN") and r["engine"]}
+    if len(engines) > 1 or any(r["engine_stale"] for r in rows):
+        print(f"  note: the runs come from {len(engines)} engine(s)"
+              + (f"; stale (not --bin's {engine['engine']}): " + ", ".join(r["case"] for r in rows if r["engine_stale"])
+                 if engine and any(r["engine_stale"] for r in rows) else ""))
     peaks = [r["peak_load_kN"] for r in rows if r.get("peak_load_kN")]
     if len(peaks) > 1:
         mean = sum(peaks) / len(peaks)
@@ -507,6 +585,8 @@ def main(argv=None):
     ap.add_argument("--only", action="append", default=[], help="run only this case (repeatable)")
     ap.add_argument("--run-one", type=int, metavar="K", help="run case number K only (0-based; SLURM task)")
     ap.add_argument("--retry-failed", action="store_true", help="rerun cases whose run failed")
+    ap.add_argument("--rerun-stale", action="store_true",
+                    help="discard and rerun cases whose run was made by other binaries than --bin's")
     ap.add_argument("--list", action="store_true", help="list the cases and their state, run nothing")
     ap.add_argument("--gather", action="store_true", help="only build the table and figures")
     ap.add_argument("--no-figures", action="store_true")

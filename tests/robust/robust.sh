@@ -314,7 +314,37 @@ PY
   drive --only b > "$work/log4" 2>&1 || { cat "$work/log4"; fail "b with its own model"; }
   [[ ! -L $s/b/run && -f $s/b/run/summary.json ]] || fail "b must now run on its own"
   [[ $(sha256sum < "$s/a/run/summary.json") == "$a_sum" && -f $s/a/run/results.h5 ]] || fail "a's results changed"
-  echo "study driver: a twin borrows the run, reruns skip, table and SLURM script complete, a changed case runs alone"
+  # Another engine (a copy of the binaries with one byte appended: other SHA-256, same behaviour):
+  # finished runs are stale, skipped with a note, flagged in the table and not restarted; with
+  # --rerun-stale they run again and record the new engine.
+  [[ -f $s/a/run/engine.json ]] || fail "a's run must record its engine (run/engine.json)"
+  eng=$work/engine2
+  rm -rf "$eng"; mkdir -p "$eng"
+  cp "$build/archdem-build" "$build/archdem-mpi" "$eng/"
+  printf '\0' >> "$eng/archdem-mpi"
+  drive --bin "$eng" --only a > "$work/log5" 2>&1 || { cat "$work/log5"; fail "study with other binaries"; }
+  grep -q "a: done, skipped (made by another engine" "$work/log5" || { cat "$work/log5"; fail "a stale run must be named"; }
+  [[ $(sha256sum < "$s/a/run/summary.json") == "$a_sum" ]] || fail "a stale run must be kept without --rerun-stale"
+  drive --bin "$eng" --gather > "$work/log6" 2>&1 || fail "gather with other binaries"
+  "$py" - "$s/short.csv" <<'PY' || fail "stale runs must be flagged in the table"
+import csv, sys
+rows = {r["case"]: r for r in csv.DictReader(open(sys.argv[1]))}
+assert all(rows[k]["engine_stale"] == "yes" for k in "abc"), [rows[k]["engine_stale"] for k in "abc"]
+PY
+  old_engine=$("$py" -c 'import json,sys; print(json.load(open(sys.argv[1]))["engine"])' "$s/a/run/engine.json")
+  drive --bin "$eng" --only a --rerun-stale > "$work/log7" 2>&1 || { cat "$work/log7"; fail "--rerun-stale"; }
+  grep -q "a: made by another engine .*discarded (--rerun-stale)" "$work/log7" || { cat "$work/log7"; fail "no discard message"; }
+  new_engine=$("$py" -c 'import json,sys; print(json.load(open(sys.argv[1]))["engine"])' "$s/a/run/engine.json")
+  [[ -n $new_engine && $new_engine != "$old_engine" && -f $s/a/run/summary.json ]] || fail "a must rerun and record the new engine"
+  # An interrupted run of the old engine (c, marked so by hand) is not continued by the new one.
+  "$py" - "$s/c/run/summary.json" <<'PY'
+import json, sys
+s = json.load(open(sys.argv[1])); s["status"] = "interrupted (SIGTERM)"; json.dump(s, open(sys.argv[1], "w"))
+PY
+  touch "$s/c/run/checkpoint.h5"
+  drive --bin "$eng" --only c > "$work/log8" 2>&1 && fail "an interrupted stale run must not count as done"
+  grep -q "c: interrupted run of another engine .*not restarted" "$work/log8" || { cat "$work/log8"; fail "no refusal message"; }
+  echo "study driver: a twin borrows the run, reruns skip, table and SLURM script complete, a changed case runs alone, runs of other binaries are stale"
   ;;
 *) fail "unknown check" ;;
 esac
