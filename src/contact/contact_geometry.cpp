@@ -316,30 +316,59 @@ bool corner_geometry(const Model& m, Index a, Index ka, Index b, ClosestTo&& clo
   g.gap = c.gap - ra;
   const Index* ring_b = m.blocks.ring_gp.data() + m.blocks.ring_offset[b];
   const Index n = m.blocks.ring_size(b);
-  if (c.kind == Feature::Arc && va.rounded) {
-    // Corner-corner: A's rounded corner against B's (for two arcs |Ca - Cb| - ra - rb, along the
-    // line of the centres); B's reaction at its corner gridpoint.
-    g.type = ContactType::CornerCorner;
-    g.e0 = g.e1 = ring_b[c.k];
-    g.xi = 0.0;
+  // Corner-corner when A's rounded corner meets B's rounded corner (for two arcs |Ca - Cb| - ra - rb,
+  // along the line of the centres), corner-edge otherwise. Either way B's reaction goes to the two
+  // gridpoints of one edge of B at xi.
+  g.type = c.kind == Feature::Arc && va.rounded ? ContactType::CornerCorner : ContactType::CornerEdge;
+  auto edge_end = [&](Index e) { return ring_b[e + 1 == n ? 0 : e + 1]; };
+  if (c.kind == Feature::Segment) {
+    // On a flat part the normal is the edge's: the projection of P is where the line of action
+    // through P meets the edge.
+    g.e0 = ring_b[c.k];
+    g.e1 = edge_end(c.k);
+    const double ex = m.gp.x[g.e1] - m.gp.x[g.e0], ey = m.gp.y[g.e1] - m.gp.y[g.e0];
+    const double l2 = ex * ex + ey * ey;
+    double xi = l2 > 0 ? ((px - m.gp.x[g.e0]) * ex + (py - m.gp.y[g.e0]) * ey) / l2 : 0.0;
+    g.xi = std::clamp(xi, 0.0, 1.0);
     return true;
   }
-  // Corner-edge: pick the facing edge of B.
-  Index edge = c.k;
-  if (c.kind != Feature::Segment) {
-    // Near a vertex: the adjacent edge the corner lies more along.
-    const Vertex& vb = vertex(b, c.k);
-    const double wx = px - vb.x, wy = py - vb.y;
-    const double along_prev = wx * vb.n0x + wy * vb.n0y;
-    const double along_next = wx * vb.n1x + wy * vb.n1y;
-    edge = along_next >= along_prev ? c.k : (c.k == 0 ? n - 1 : c.k - 1);
+  // Near B's vertex V (its arc, or an unrounded vertex): the normal is not the edge's, so B's
+  // reaction goes where the line of action through P along n crosses one of V's two edges, not to
+  // V itself or to P's projection. Then the forces on A (at P) and on B are collinear and make no
+  // couple. Applied at V, a corner-corner pair whose corners had slid apart by s made a couple
+  // fn * s (s up to ~2d): a non-conservative force that can feed a self-excited oscillation of the
+  // pair (the 17 000 rad/s corner pairs of the 10 cm case, docs/validation.md section 5).
+  const Index kprev = c.k == 0 ? n - 1 : c.k - 1;
+  // Parameter on edge e of the crossing of the line P + s n; the projection when they are parallel.
+  auto crossing = [&](Index e, Index& g0, Index& g1) {
+    g0 = ring_b[e];
+    g1 = edge_end(e);
+    const double x0 = m.gp.x[g0], y0 = m.gp.y[g0];
+    const double ex = m.gp.x[g1] - x0, ey = m.gp.y[g1] - y0;
+    const double l2 = ex * ex + ey * ey;
+    if (!(l2 > 0)) return 0.0;
+    const double den = ex * g.ny - ey * g.nx;  // e x n
+    if (std::abs(den) > 1e-6 * std::sqrt(l2)) return ((px - x0) * g.ny - (py - y0) * g.nx) / den;
+    return ((px - x0) * ex + (py - y0) * ey) / l2;
+  };
+  // First the adjacent edge the corner lies more along; if the line crosses that edge's line beyond
+  // V, it crosses the other edge.
+  const Vertex& vb = vertex(b, c.k);
+  const double wx = px - vb.x, wy = py - vb.y;
+  const bool next_first = wx * vb.n1x + wy * vb.n1y >= wx * vb.n0x + wy * vb.n0y;
+  Index e0, e1;
+  double xi = crossing(next_first ? c.k : kprev, e0, e1);
+  if (next_first ? xi < 0.0 : xi > 1.0) {  // V is at t = 0 of the next edge, at t = 1 of the previous one
+    Index f0, f1;
+    const double other = crossing(next_first ? kprev : c.k, f0, f1);
+    if (other >= 0.0 && other <= 1.0) {
+      xi = other;
+      e0 = f0;
+      e1 = f1;
+    }
   }
-  g.type = ContactType::CornerEdge;
-  g.e0 = ring_b[edge];
-  g.e1 = ring_b[edge + 1 == n ? 0 : edge + 1];
-  const double ex = m.gp.x[g.e1] - m.gp.x[g.e0], ey = m.gp.y[g.e1] - m.gp.y[g.e0];
-  const double l2 = ex * ex + ey * ey;
-  double xi = l2 > 0 ? ((px - m.gp.x[g.e0]) * ex + (py - m.gp.y[g.e0]) * ey) / l2 : 0.0;
+  g.e0 = e0;
+  g.e1 = e1;
   g.xi = std::clamp(xi, 0.0, 1.0);
   return true;
 }

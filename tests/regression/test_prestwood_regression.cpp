@@ -237,14 +237,16 @@ TEST(Prestwood, DensityScalingKeepsTheCoarsePeakLoad) {
 // contacts.md section 3) corners that were apart at a detection sank into the faces with no force and
 // met the whole overlap in one step, which put spikes on the load (on this case a largest sample 1.18x
 // the 1-mm-mean peak; on the 30 cm cells at 1 mm/s 2990 kN against a 240 kN curve).
-// Reference: this file's own run (serial, Release, GCC 12) on the engine with rounded corners measured
-// from their arcs and contact lengths that follow a re-detection gradually (session 5,
-// docs/theory-contacts.md sections 2 and 3): smoothed peak 272.3 kN at 19.7 mm, 1-mm-mean peak
-// 271.5 kN, largest load sample past 0.1 mm of travel 276.1 kN (1.02x), last millimetre -6 %, hinges
-// at the end 6 e, 19 i, 28 e, 37 i. The earlier reference, 247.0 kN at 12.6 mm (1-mm mean 244.2),
-// came from corners measured from their points, whose gap jumped by up to 0.6 d where a corner passed
-// from B's flat part to B's rounded corner (docs/validation.md section 5); with only 25 cells of
-// 50 cm the fill of this variant is the most sensitive to that, the 30 cm case moved +4 %, model 1 not.
+// Reference: this file's own run (serial, Release, GCC 12) on the session-8 engine, whose contact
+// reactions act on the line of action (no corner-corner couple, docs/theory-contacts.md section 2),
+// to 30 mm of travel: smoothed peak 272.1 kN at 18.6 mm, 1-mm-mean peak 271.9 kN, largest load sample
+// past 0.1 mm of travel 276.6 kN (1.02x), last millimetre 238.4 kN (-12 %), hinges at the end
+// 6 e, 19 i, 28 e, 38 i. The session-5 to -7 engines (reaction of a corner-corner contact at B's
+// corner, a couple fn s) gave 272.3-272.9 kN at 19.7-20.2 mm, and run to 30 mm and beyond a post-peak
+// sample of 306 kN at 28.3 mm (1.13x). The session-3 reference, 247.0 kN at 12.6 mm, came from
+// corners measured from their points, whose gap jumped by up to 0.6 d where a corner passed from B's
+// flat part to B's rounded corner (docs/validation.md section 5); with only 25 cells of 50 cm the
+// fill of this variant is the most sensitive to the corner geometry.
 TEST(Prestwood, VoronoiFillCollapseWithoutImpulses) {
   const std::filesystem::path dir = std::filesystem::path(ARCHDEM_BINARY_DIR) / "regression-prestwood-voronoi";
   std::filesystem::remove_all(dir);
@@ -257,17 +259,17 @@ TEST(Prestwood, VoronoiFillCollapseWithoutImpulses) {
   const std::size_t first = r.first;
   // Bands as for the block case above (deterministic run; the bands absorb compiler round-off through
   // the contact chatter): 5 % on the smoothed peak, 3 % on the 1-mm mean.
-  EXPECT_NEAR(json_number(json, "peak_load_kN"), 272.3, 0.05 * 272.3);
+  EXPECT_NEAR(json_number(json, "peak_load_kN"), 272.1, 0.05 * 272.1);
   const double mean_peak = smoothed_peak_kN(load, uy, first, 1e-3);
-  EXPECT_NEAR(mean_peak, 271.5, 0.03 * 271.5);
+  EXPECT_NEAR(mean_peak, 271.9, 0.03 * 271.9);
   // No impulses: past the first 0.1 mm of travel (the start-up transient of the prescribed velocity),
   // no load sample above 1.15x the 1-mm-mean peak (measured 1.02; 1.18 with the lone-corner defect, 1.27
-  // with arc-measured corners whose lengths jumped at re-detections).
+  // with arc-measured corners whose lengths jumped at re-detections, 1.13 with the corner-corner couple).
   double largest = 0;
   for (std::size_t k = first; k < load.size(); ++k)
     if (uy[first] - uy[k] > 1e-4) largest = std::max(largest, load[k] * 1e-3);
   EXPECT_LE(largest, 1.15 * mean_peak) << "a load impulse of " << largest << " kN on a " << mean_peak << " kN curve";
-  {  // peak passed: the last millimetre at least 5 % below the smoothed peak (measured 256 kN, -6 %)
+  {  // peak passed: the last millimetre at least 5 % below the smoothed peak (measured 238.4 kN, -12 %)
     double sum = 0;
     int n = 0;
     for (std::size_t k = load.size(); k-- > first && uy[k] - uy.back() < 1e-3;) { sum += load[k]; ++n; }

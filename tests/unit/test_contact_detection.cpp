@@ -178,14 +178,43 @@ TEST(ContactDetection, CornerCornerNormalAlongArcCentres) {
   EXPECT_NEAR(m.contacts.nx[i], (cax - cbx) / dc, kGeomTol);
   EXPECT_NEAR(m.contacts.ny[i], (cay - cby) / dc, kGeomTol);
   const Index q = m.blocks.ring_gp[m.blocks.ring_offset[B] + 2];  // B's corner (1,1)
-  EXPECT_EQ(m.contacts.e0[i], q);
-  EXPECT_EQ(m.contacts.e1[i], q);
+  // B's reaction goes to an edge of B at its corner q, where the line of action through A's corner
+  // crosses it: (P - X) x n = 0, so the pair of forces makes no couple.
+  EXPECT_TRUE(m.contacts.e0[i] == q || m.contacts.e1[i] == q);
+  auto on_line_of_action = [&](Index c) {
+    const Index p = m.contacts.corner[c], e0 = m.contacts.e0[c], e1 = m.contacts.e1[c];
+    const double xi = m.contacts.xi[c];
+    const double x = (1 - xi) * m.gp.x[e0] + xi * m.gp.x[e1], y = (1 - xi) * m.gp.y[e0] + xi * m.gp.y[e1];
+    return (m.gp.x[p] - x) * m.contacts.ny[c] - (m.gp.y[p] - y) * m.contacts.nx[c];
+  };
+  EXPECT_NEAR(on_line_of_action(i), 0.0, kGeomTol);
   // The symmetric contact of B's corner on A is corner-corner too, with the opposite normal.
   const Index j = find_contact(m, q, A);
   ASSERT_GE(j, 0);
   EXPECT_EQ(m.contacts.type[j], ContactType::CornerCorner);
   EXPECT_NEAR(m.contacts.nx[j], -m.contacts.nx[i], kGeomTol);
   EXPECT_NEAR(m.contacts.gap[j], m.contacts.gap[i], kGeomTol);
+  EXPECT_NEAR(on_line_of_action(j), 0.0, kGeomTol);
+  // Pressed 0.01 d together: the contact forces have no resultant and no moment. With B's reaction
+  // at q itself (before session 5) the pair made a couple fn |(P - q) x n| = fn 1.07e-3 m here, a
+  // non-conservative moment (sliding the corners round a closed path did net work on them).
+  double fn = 0;
+  for (std::size_t k = 0; k < m.contacts.size(); ++k) {
+    m.contacts.gap_ref[k] = m.contacts.gap[k] + 0.01 * d;
+    m.contacts.failed[k] = 1;
+  }
+  contact_forces(m, 1e-6, {});
+  for (std::size_t k = 0; k < m.contacts.size(); ++k) fn = std::max(fn, m.contacts.fn[k]);
+  ASSERT_GT(fn, 0.0);
+  double fx = 0, fy = 0, moment = 0;
+  for (std::size_t g = 0; g < m.gp.size(); ++g) {
+    fx += m.gp.fx[g];
+    fy += m.gp.fy[g];
+    moment += m.gp.x[g] * m.gp.fy[g] - m.gp.y[g] * m.gp.fx[g];
+  }
+  EXPECT_NEAR(fx, 0.0, 1e-12 * fn);
+  EXPECT_NEAR(fy, 0.0, 1e-12 * fn);
+  EXPECT_NEAR(moment, 0.0, 1e-9 * fn * d);  // round-off of products of 1 m coordinates
 }
 
 TEST(ContactDetection, GapOfARoundedCornerIsContinuousNextToBsRoundedCorner) {
