@@ -446,6 +446,29 @@ def near_platen(hs, xp, tol):
     return xp is not None and any(abs(h["x_m"] - xp) <= tol for h in hs)
 
 
+def secant_stiffness(run_dir, a_mm=1.0, b_mm=5.0, half_mm=0.25):
+    """Secant stiffness (kN/mm) of a run's load-displacement curve between a_mm and b_mm of platen
+    travel in its loading stage, loads averaged over +-half_mm (the chatter of a Voronoi fill). The
+    paper's "the smaller the Voronoi cells, the less stiff the bridge" (section 4.2.2, Fig 17) is read
+    on it. None without h5py or without a curve reaching b_mm."""
+    try:
+        import numpy as np
+        import plot_load_displacement as pld
+        _, disp, load, _ = pld.loading_histories(run_dir)
+    except (ImportError, OSError, KeyError, ValueError):
+        return None
+    if not disp.size:
+        return None
+    travel = disp - disp[0]
+
+    def at(x):
+        sel = np.abs(travel - x) <= half_mm
+        return float(load[sel].mean()) if sel.any() else None
+
+    la, lb = at(a_mm), at(b_mm)
+    return None if la is None or lb is None else (lb - la) / (b_mm - a_mm)
+
+
 def gather(study, cases, sdir, args):
     rows = []
     engine = engine_identity(args.bin)
@@ -477,6 +500,7 @@ def gather(study, cases, sdir, args):
                 max_overlap_over_rounding=s.get("max_overlap_over_rounding"),
                 max_overlap_at_peak_over_rounding=s.get("max_overlap_at_peak_over_rounding"),
                 remaps=s.get("remaps"),
+                stiffness_1_5mm_kN_per_mm=secant_stiffness(d / "run"),
                 zones=s.get("zones"), steps=s.get("steps"), ranks=s.get("ranks"), wall_time_s=s.get("wall_time_s"))
         rows.append(row)
     keys = []
@@ -494,6 +518,7 @@ def gather(study, cases, sdir, args):
         pk = r.get("peak_load_kN")
         print(f"  {r['case']:<28} {r['state']:<11} peak {pk if pk is None else f'{pk:8.1f} kN'}"
               f"  at {r.get('displacement_at_peak_mm') or float('nan'):6.2f} mm"
+              f"  K(1-5 mm) {r.get('stiffness_1_5mm_kN_per_mm') or float('nan'):5.1f} kN/mm"
               f"  hinges@peak {r.get('hinge_list_at_peak', '')}")
     engines = {r["engine"] for r in rows if r.get("peak_load_kN") and r["engine"]}
     if len(engines) > 1 or any(r["engine_stale"] for r in rows):

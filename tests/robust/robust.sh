@@ -344,7 +344,27 @@ PY
   touch "$s/c/run/checkpoint.h5"
   drive --bin "$eng" --only c > "$work/log8" 2>&1 && fail "an interrupted stale run must not count as done"
   grep -q "c: interrupted run of another engine .*not restarted" "$work/log8" || { cat "$work/log8"; fail "no refusal message"; }
-  echo "study driver: a twin borrows the run, reruns skip, table and SLURM script complete, a changed case runs alone, runs of other binaries are stale"
+  # The table's secant stiffness on a synthetic run: gravity (50 records at rest), then a load of
+  # 10 kN/mm + 0.5 kN/mm2 u^2 with a +-3 kN zigzag of chatter: (L(5) - L(1)) / 4 = 10 + 0.5 * 6 = 13 kN/mm.
+  "$py" - "$src/scripts" "$work/synthetic" <<'PY' || fail "secant stiffness"
+import json, pathlib, sys
+import h5py, numpy as np
+sys.path.insert(0, sys.argv[1])
+import study
+d = pathlib.Path(sys.argv[2]); d.mkdir(parents=True, exist_ok=True)
+n_g, n = 50, 2000
+step = np.arange(1, n_g + n + 1) * 100
+u = np.concatenate([np.zeros(n_g), np.linspace(0, 8e-3, n)])  # m, downward travel
+kn = 10 * (u * 1e3) + 0.5 * (u * 1e3) ** 2 + 3 * (-1) ** np.arange(n_g + n)
+with h5py.File(d / "results.h5", "w") as f:
+    h = f.create_group("histories")
+    h["step"] = step; h["platen_uy"] = -u - 1e-3; h["platen_reaction"] = kn * 1e3
+(d / "summary.json").write_text(json.dumps({"steps": int(step[-1]), "stages": [
+    {"name": "gravity", "steps": n_g * 100}, {"name": "platen", "steps": n * 100}]}))
+k = study.secant_stiffness(d)
+assert k is not None and abs(k - 13.0) < 0.05, k
+PY
+  echo "study driver: a twin borrows the run, reruns skip, table and SLURM script complete, a changed case runs alone, runs of other binaries are stale, the secant stiffness is right"
   ;;
 *) fail "unknown check" ;;
 esac
