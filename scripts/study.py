@@ -391,19 +391,19 @@ def run_case(case, d, args, bindir, index, total):
             discard_run(d)
     borrow_twin(case, d, d.parent.parent, prefix, engine)
     state = case_state(d) if d.exists() else "new"
+    rec = recorded_engine(d)
     stale = is_stale(d, engine)
     if state == "done" or (state == "failed" and not args.retry_failed):
         note = ""
         if stale:
-            note = (f" (made by another engine: {recorded_engine(d)}, --bin is {engine['engine']}; "
-                    "--rerun-stale runs it again)")
-        elif recorded_engine(d) is None:
+            note = f" (made by another engine: {rec}, --bin is {engine['engine']}; --rerun-stale runs it again)"
+        elif rec is None:
             note = " (no engine record: run made before study.py recorded engines)"
         print(f"{prefix}{state}, skipped{note}")
         return state
     if stale:
         # A restart would continue another engine's run with this one: the result would be neither's.
-        print(f"{prefix}{state} run of another engine ({recorded_engine(d)}, --bin is {engine['engine']}): "
+        print(f"{prefix}{state} run of another engine ({rec}, --bin is {engine['engine']}): "
               "not restarted; --rerun-stale starts it over")
         return "stale"
     if state == "new" and d.exists():

@@ -11,8 +11,9 @@ namespace archdem::build {
 
 double default_rounding(double typical_edge, double shortest_edge, double overlap_at_reference) {
   // Itasca: d about 1% of a typical block edge; and, as an option (overlap_at_reference 0 by default),
-  // at least the overlap of the softest joint at the reference stress, because the rounded-corner geometry assumes overlaps below d (past it a corner's
-  // gap and normal jump: docs/theory-contacts.md section 4). Contacts need d below half the shortest
+  // at least the overlap of the softest joint at the reference stress, because the rounded-corner
+  // geometry assumes overlaps below d (past it a corner's gap and normal jump:
+  // docs/theory-contacts.md section 4). Contacts need d below half the shortest
   // edge (2d <= edge, method-notes.md), 0.4 keeps a margin.
   return std::min(std::max(0.01 * typical_edge, overlap_at_reference), 0.4 * shortest_edge);
 }
