@@ -498,6 +498,24 @@ int main(int argc, char** argv) {
     sum.rebuilds = d.rebuilds();
     sum.damping_resums = s.damping_resums();
     for (int p = 0; p < kPhaseCount; ++p) sum.phase_seconds.emplace_back(phase_name(p), s.phase_seconds()[p]);
+    if (comm.size() > 1) {
+      // Each rank's work and timers, to see the load balance (a rank that waits shows it in
+      // "reductions" and "halo-forward").
+      std::vector<double> mine{static_cast<double>(d.local().model.zones.size()),
+                               static_cast<double>(d.local().model.contacts.size())};
+      for (int p = 0; p < kPhaseCount; ++p) mine.push_back(s.phase_seconds()[p]);
+      const std::vector<double> all = comm.allgatherv(mine);
+      const std::size_t w = mine.size();
+      for (std::size_t r = 0; r * w < all.size(); ++r) {
+        sum.zones_by_rank.push_back(static_cast<std::int64_t>(all[r * w]));
+        sum.contacts_by_rank.push_back(static_cast<std::int64_t>(all[r * w + 1]));
+      }
+      for (int p = 0; p < kPhaseCount; ++p) {
+        std::vector<double> v;
+        for (std::size_t r = 0; r * w < all.size(); ++r) v.push_back(all[r * w + 2 + p]);
+        sum.phase_seconds_by_rank.emplace_back(phase_name(p), std::move(v));
+      }
+    }
     if (root) write_xdmf(outdir + "/results.xdmf", "results.h5", d.global_gridpoints(), d.global_zones(), groups, times);
     by_interface = counts;
     have_counts = true;

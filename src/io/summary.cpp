@@ -88,7 +88,25 @@ std::string summary_json(const RunSummary& s) {
   o << "  \"phase_seconds\": {";
   for (std::size_t k = 0; k < s.phase_seconds.size(); ++k)
     o << (k ? ", " : "") << quoted(s.phase_seconds[k].first) << ": " << number(s.phase_seconds[k].second);
-  o << "}\n}\n";
+  o << "}";
+  if (!s.phase_seconds_by_rank.empty()) {
+    auto list = [&](auto const& v) {
+      o << "[";
+      for (std::size_t r = 0; r < v.size(); ++r) o << (r ? ", " : "") << number(static_cast<double>(v[r]));
+      o << "]";
+    };
+    o << ",\n  \"by_rank\": {\"zones\": ";
+    list(s.zones_by_rank);
+    o << ", \"contacts\": ";
+    list(s.contacts_by_rank);
+    o << ",\n    \"phase_seconds\": {";
+    for (std::size_t k = 0; k < s.phase_seconds_by_rank.size(); ++k) {
+      o << (k ? ", " : "") << quoted(s.phase_seconds_by_rank[k].first) << ": ";
+      list(s.phase_seconds_by_rank[k].second);
+    }
+    o << "}}";
+  }
+  o << "\n}\n";
   return o.str();
 }
 

@@ -55,6 +55,11 @@ struct RunSummary {
   std::int64_t damping_resums = 0;  // Solver::damping_resums
   double imbalance = 1;
   std::vector<std::pair<std::string, double>> phase_seconds;  // rank 0's timers
+  // Per rank, in rank order (the load balance of a parallel run): the zones and contacts each rank
+  // computes at the end of the run (owned and ghost: a rank computes every zone and contact of its
+  // local model) and its own phase timers, s. Empty on one rank.
+  std::vector<std::int64_t> zones_by_rank, contacts_by_rank;
+  std::vector<std::pair<std::string, std::vector<double>>> phase_seconds_by_rank;
   std::string status = "ok";  // "ok", or what went wrong
 };
 

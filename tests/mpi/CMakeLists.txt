@@ -65,6 +65,15 @@ foreach(np 2 3 4)
   set_tests_properties(mpi.app_bitwise_np${np}_vs_np1 PROPERTIES LABELS mpi
                        FIXTURES_REQUIRED "mpi_app_np1;mpi_app_np${np}")
 endforeach()
+# The summary's per-rank block (zones, contacts and phase timers of each rank; docs/parallel.md).
+find_program(DEBIAN_PYTHON3 python3 PATHS /usr/bin NO_DEFAULT_PATH REQUIRED)
+foreach(np 2 3)
+  add_test(NAME mpi.app_summary_by_rank_np${np}
+           COMMAND ${DEBIAN_PYTHON3} ${CMAKE_CURRENT_SOURCE_DIR}/check_by_rank.py ${out}/app_np1/summary.json
+                   ${out}/app_np${np}/summary.json ${np})
+  set_tests_properties(mpi.app_summary_by_rank_np${np} PROPERTIES LABELS mpi
+                       FIXTURES_REQUIRED "mpi_app_np1;mpi_app_np${np}")
+endforeach()
 # A missing case file fails on every rank with a message, no hang.
 add_test(NAME mpi.app_bad_case_np2
          COMMAND ${MPIEXEC_EXECUTABLE} -n 2 --oversubscribe $<TARGET_FILE:archdem-mpi> ${out}/no_such_case.h5
