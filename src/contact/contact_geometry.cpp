@@ -339,37 +339,64 @@ bool corner_geometry(const Model& m, Index a, Index ka, Index b, ClosestTo&& clo
   // fn * s (s up to ~2d): a non-conservative force that can feed a self-excited oscillation of the
   // pair (the 17 000 rad/s corner pairs of the 10 cm case, docs/validation.md section 5).
   const Index kprev = c.k == 0 ? n - 1 : c.k - 1;
-  // Parameter on edge e of the crossing of the line P + s n; the projection when they are parallel.
-  auto crossing = [&](Index e, Index& g0, Index& g1) {
-    g0 = ring_b[e];
-    g1 = edge_end(e);
-    const double x0 = m.gp.x[g0], y0 = m.gp.y[g0];
-    const double ex = m.gp.x[g1] - x0, ey = m.gp.y[g1] - y0;
-    const double l2 = ex * ex + ey * ey;
-    if (!(l2 > 0)) return 0.0;
-    const double den = ex * g.ny - ey * g.nx;  // e x n
-    if (std::abs(den) > 1e-6 * std::sqrt(l2)) return ((px - x0) * g.ny - (py - y0) * g.nx) / den;
-    return ((px - x0) * ex + (py - y0) * ey) / l2;
-  };
-  // First the adjacent edge the corner lies more along; if the line crosses that edge's line beyond
-  // V, it crosses the other edge.
+  // The line of action meets B's boundary under the contact within its reach of P: |gap| (the
+  // overlap, or the gap) plus the rounding zone of V (d' of the arc, d for an unrounded vertex). A
+  // crossing farther from P is not under the contact: where the line of action is nearly parallel to
+  // one of V's edges, its crossing with that edge's line runs off along the edge and flips with
+  // round-off; taken as it was (any crossing not beyond V), it sent B's reaction to the far gridpoint
+  // of a 1.8 cm edge and back from step to step, a self-excited oscillation of a 5 cm cell's corner
+  // pair that held the damping servo at its upper bound and kept the gravity stage from converging
+  // (docs/theory-contacts.md section 2).
   const Vertex& vb = vertex(b, c.k);
-  const double wx = px - vb.x, wy = py - vb.y;
-  const bool next_first = wx * vb.n1x + wy * vb.n1y >= wx * vb.n0x + wy * vb.n0y;
-  Index e0, e1;
-  double xi = crossing(next_first ? c.k : kprev, e0, e1);
-  if (next_first ? xi < 0.0 : xi > 1.0) {  // V is at t = 0 of the next edge, at t = 1 of the previous one
-    Index f0, f1;
-    const double other = crossing(next_first ? kprev : c.k, f0, f1);
-    if (other >= 0.0 && other <= 1.0) {
-      xi = other;
-      e0 = f0;
-      e1 = f1;
+  const double zone = vb.rounded ? vb.dt : d;
+  const double reach = std::abs(g.gap) + zone;
+  struct Crossing {
+    Index g0 = -1, g1 = -1;
+    double t = 0, dist2 = 0;  // parameter on the edge and squared distance of that point from P
+    bool in_reach = false;
+  };
+  // Edge e of B; V at t = 0 (V's outgoing edge) or at t = 1 (its incoming one).
+  auto crossing = [&](Index e, bool v_at_start) {
+    Crossing r;
+    r.g0 = ring_b[e];
+    r.g1 = edge_end(e);
+    const double x0 = m.gp.x[r.g0], y0 = m.gp.y[r.g0];
+    const double ex = m.gp.x[r.g1] - x0, ey = m.gp.y[r.g1] - y0;
+    const double l2 = ex * ex + ey * ey;
+    if (!(l2 > 0)) {
+      r.t = v_at_start ? 0.0 : 1.0;
+      r.dist2 = std::numeric_limits<double>::infinity();
+      return r;
     }
-  }
-  g.e0 = e0;
-  g.e1 = e1;
-  g.xi = std::clamp(xi, 0.0, 1.0);
+    auto dist2_at = [&](double t) {
+      const double qx = x0 + t * ex - px, qy = y0 + t * ey - py;
+      return qx * qx + qy * qy;
+    };
+    const double den = ex * g.ny - ey * g.nx;  // e x n
+    if (std::abs(den) > 1e-6 * std::sqrt(l2)) {
+      // The line P + s n meets the edge's line at t.
+      const double t = ((px - x0) * g.ny - (py - y0) * g.nx) / den;
+      r.t = std::clamp(t, 0.0, 1.0);
+      r.dist2 = dist2_at(r.t);
+      r.in_reach = t >= -1e-9 && t <= 1.0 + 1e-9 && r.dist2 <= reach * reach * (1.0 + 1e-9);
+    }
+    if (!r.in_reach) {
+      // Parallel, off the edge or out of reach: the point of the edge's zone nearest P.
+      const double dz = std::min(1.0, zone / std::sqrt(l2));
+      const double lo = v_at_start ? 0.0 : 1.0 - dz, hi = v_at_start ? dz : 1.0;
+      r.t = std::clamp(((px - x0) * ex + (py - y0) * ey) / l2, lo, hi);
+      r.dist2 = dist2_at(r.t);
+    }
+    return r;
+  };
+  // Of V's two edges the crossing in reach, the one nearer P if both are (a second crossing lies
+  // behind P, through B); else the zone point nearer P. Ties: V's outgoing edge.
+  const Crossing next = crossing(c.k, true), prev = crossing(kprev, false);
+  const bool take_prev = prev.in_reach != next.in_reach ? prev.in_reach : prev.dist2 < next.dist2;
+  const Crossing& x = take_prev ? prev : next;
+  g.e0 = x.g0;
+  g.e1 = x.g1;
+  g.xi = std::clamp(x.t, 0.0, 1.0);
   return true;
 }
 

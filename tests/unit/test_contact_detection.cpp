@@ -217,6 +217,37 @@ TEST(ContactDetection, CornerCornerNormalAlongArcCentres) {
   EXPECT_NEAR(moment, 0.0, 1e-9 * fn * d);  // round-off of products of 1 m coordinates
 }
 
+TEST(ContactDetection, ReactionStaysUnderTheContactAtTheCellJunctionOfThe5cmCase) {
+  // Two cells of the 5 cm elasto-plastic Voronoi case (cells 1265 and 1976, at the positions of step
+  // 482 641 of its gravity stage; d = 2.2 mm), found in session 10. Cell A's corner P sits on cell B's
+  // vertex V (3.3 um from it, 1.4 um of overlap), and the corner-corner normal, along the arc centres,
+  // is parallel to B's edge V -> W (W 1.79 cm from V) to 1e-5 rad: the line of action meets that
+  // edge's line wherever the ratio of two tiny numbers puts it. The reaction was sent to W (xi = 1) in
+  // this step and back to V in the next, a self-excited oscillation of the corner pair that held the
+  // damping servo at 1.9 / dt and kept the gravity stage from converging in 1 M steps. B's reaction
+  // must act under the contact, within its reach of P (|gap| + d'), here within d' of V.
+  const double d = 0.0021999999999999902;
+  Model m = empty_model(d);
+  const Index A = add_block(m, {{7.1582225102499528, 1.1559675101348799}, {7.1671683251935434, 1.1270062207626586},
+                                {7.1832542911148405, 1.1166950827871929}, {7.2104783207021717, 1.1249221611615059},
+                                {7.2143539940769097, 1.1354104603642501}, {7.2037572037091113, 1.1593222385430975},
+                                {7.1809897579947926, 1.1576439528752689}});
+  const Index B = add_block(m, {{7.1671598184575815, 1.1270039263174374}, {7.1582253379294931, 1.1559657965137666},
+                                {7.1411405606480098, 1.1506742800986016}, {7.1268259160112004, 1.1304850819794707},
+                                {7.1125112751548372, 1.1102956457073638}, {7.1389914108953647, 1.0957531533361837}});
+  detect_contacts(m, true);
+  update_contact_geometry(m);
+  const Index p = m.blocks.ring_gp[m.blocks.ring_offset[A]];
+  const Index v = m.blocks.ring_gp[m.blocks.ring_offset[B] + 1];
+  const Index i = find_contact(m, p, B);
+  ASSERT_GE(i, 0);
+  EXPECT_EQ(m.contacts.type[i], ContactType::CornerCorner);
+  const Index e0 = m.contacts.e0[i], e1 = m.contacts.e1[i];
+  const double xi = m.contacts.xi[i];
+  const double x = (1 - xi) * m.gp.x[e0] + xi * m.gp.x[e1], y = (1 - xi) * m.gp.y[e0] + xi * m.gp.y[e1];
+  EXPECT_LE(std::hypot(x - m.gp.x[v], y - m.gp.y[v]), d * (1 + 1e-9)) << "xi " << xi << " on " << e0 << "-" << e1;
+}
+
 TEST(ContactDetection, GapOfARoundedCornerIsContinuousNextToBsRoundedCorner) {
   // A's rounded bottom-right corner P (90 deg, r = d, centre Ca = P + (-d, d)) sunk g into B's top
   // face next to B's rounded corner (1, 1) (centre Cb = (1 - d, 1 - d); B's flat part ends at the
