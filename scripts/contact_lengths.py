@@ -18,6 +18,7 @@ from collections import defaultdict
 import h5py
 import numpy as np
 
+# BlockKind numbering of include/archdem/types.hpp (plot_case.py mirrors it too).
 KIND = {0: "voussoir", 1: "fill", 2: "cell", 3: "platen", 4: "abutment", 5: "base", 6: "generic"}
 LONE = 16
 

@@ -372,8 +372,9 @@ bool corner_geometry(const Model& m, Index a, Index ka, Index b, ClosestTo&& clo
       const double qx = x0 + t * ex - px, qy = y0 + t * ey - py;
       return qx * qx + qy * qy;
     };
+    const double l = std::sqrt(l2);
     const double den = ex * g.ny - ey * g.nx;  // e x n
-    if (std::abs(den) > 1e-6 * std::sqrt(l2)) {
+    if (std::abs(den) > 1e-6 * l) {
       // The line P + s n meets the edge's line at t.
       const double t = ((px - x0) * g.ny - (py - y0) * g.nx) / den;
       r.t = std::clamp(t, 0.0, 1.0);
@@ -382,7 +383,7 @@ bool corner_geometry(const Model& m, Index a, Index ka, Index b, ClosestTo&& clo
     }
     if (!r.in_reach) {
       // Parallel, off the edge or out of reach: the point of the edge's zone nearest P.
-      const double dz = std::min(1.0, zone / std::sqrt(l2));
+      const double dz = std::min(1.0, zone / l);
       const double lo = v_at_start ? 0.0 : 1.0 - dz, hi = v_at_start ? dz : 1.0;
       r.t = std::clamp(((px - x0) * ex + (py - y0) * ey) / l2, lo, hi);
       r.dist2 = dist2_at(r.t);
@@ -396,7 +397,7 @@ bool corner_geometry(const Model& m, Index a, Index ka, Index b, ClosestTo&& clo
   const Crossing& x = take_prev ? prev : next;
   g.e0 = x.g0;
   g.e1 = x.g1;
-  g.xi = std::clamp(x.t, 0.0, 1.0);
+  g.xi = x.t;  // in [0, 1] by construction (both branches clamp into the edge)
   return true;
 }
 

@@ -90,6 +90,13 @@ Index find_contact(const Model& m, Index corner, Index b) {
   return -1;
 }
 
+// Where contact c applies B's reaction: at xi on B's edge e0 -> e1.
+Pt reaction_point(const Model& m, Index c) {
+  const Index e0 = m.contacts.e0[c], e1 = m.contacts.e1[c];
+  const double xi = m.contacts.xi[c];
+  return {(1 - xi) * m.gp.x[e0] + xi * m.gp.x[e1], (1 - xi) * m.gp.y[e0] + xi * m.gp.y[e1]};
+}
+
 // Sum of contact lengths between blocks a and b (both directions).
 double pair_length(const Model& m, Index a, Index b) {
   double s = 0;
@@ -182,9 +189,8 @@ TEST(ContactDetection, CornerCornerNormalAlongArcCentres) {
   // crosses it: (P - X) x n = 0, so the pair of forces makes no couple.
   EXPECT_TRUE(m.contacts.e0[i] == q || m.contacts.e1[i] == q);
   auto on_line_of_action = [&](Index c) {
-    const Index p = m.contacts.corner[c], e0 = m.contacts.e0[c], e1 = m.contacts.e1[c];
-    const double xi = m.contacts.xi[c];
-    const double x = (1 - xi) * m.gp.x[e0] + xi * m.gp.x[e1], y = (1 - xi) * m.gp.y[e0] + xi * m.gp.y[e1];
+    const Index p = m.contacts.corner[c];
+    const auto [x, y] = reaction_point(m, c);
     return (m.gp.x[p] - x) * m.contacts.ny[c] - (m.gp.y[p] - y) * m.contacts.nx[c];
   };
   EXPECT_NEAR(on_line_of_action(i), 0.0, kGeomTol);
@@ -242,10 +248,9 @@ TEST(ContactDetection, ReactionStaysUnderTheContactAtTheCellJunctionOfThe5cmCase
   const Index i = find_contact(m, p, B);
   ASSERT_GE(i, 0);
   EXPECT_EQ(m.contacts.type[i], ContactType::CornerCorner);
-  const Index e0 = m.contacts.e0[i], e1 = m.contacts.e1[i];
-  const double xi = m.contacts.xi[i];
-  const double x = (1 - xi) * m.gp.x[e0] + xi * m.gp.x[e1], y = (1 - xi) * m.gp.y[e0] + xi * m.gp.y[e1];
-  EXPECT_LE(std::hypot(x - m.gp.x[v], y - m.gp.y[v]), d * (1 + 1e-9)) << "xi " << xi << " on " << e0 << "-" << e1;
+  const auto [x, y] = reaction_point(m, i);
+  EXPECT_LE(std::hypot(x - m.gp.x[v], y - m.gp.y[v]), d * (1 + 1e-9))
+      << "xi " << m.contacts.xi[i] << " on " << m.contacts.e0[i] << "-" << m.contacts.e1[i];
 }
 
 TEST(ContactDetection, GapOfARoundedCornerIsContinuousNextToBsRoundedCorner) {
