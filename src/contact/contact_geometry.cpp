@@ -340,7 +340,10 @@ bool corner_geometry(const Model& m, Index a, Index ka, Index b, ClosestTo&& clo
   // pair (the 17 000 rad/s corner pairs of the 10 cm case, docs/validation.md section 5).
   const Index kprev = c.k == 0 ? n - 1 : c.k - 1;
   // The line of action meets B's boundary under the contact within its reach of P: |gap| (the
-  // overlap, or the gap) plus the rounding zone of V (d' of the arc, d for an unrounded vertex). A
+  // overlap, or the gap) plus the rounding zone of V (d' of the arc, d for an unrounded vertex) plus,
+  // when the gap is measured from A's arc, A's own tangent distance d'_A (no point of that arc is
+  // farther than d'_A from P; without it the crossing of a sharp corner pressed deep into B's arc
+  // fell out of reach and the reaction left the line of action). A
   // crossing farther from P is not under the contact: where the line of action is nearly parallel to
   // one of V's edges, its crossing with that edge's line runs off along the edge and flips with
   // round-off; taken as it was (any crossing not beyond V), it sent B's reaction to the far gridpoint
@@ -349,7 +352,7 @@ bool corner_geometry(const Model& m, Index a, Index ka, Index b, ClosestTo&& clo
   // (docs/theory-contacts.md section 2).
   const Vertex& vb = vertex(b, c.k);
   const double zone = vb.rounded ? vb.dt : d;
-  const double reach = std::abs(g.gap) + zone;
+  const double reach = std::abs(g.gap) + zone + (measured ? va.dt : 0.0);
   struct Crossing {
     Index g0 = -1, g1 = -1;
     double t = 0, dist2 = 0;  // parameter on the edge and squared distance of that point from P

@@ -253,6 +253,42 @@ TEST(ContactDetection, ReactionStaysUnderTheContactAtTheCellJunctionOfThe5cmCase
       << "xi " << m.contacts.xi[i] << " on " << m.contacts.e0[i] << "-" << m.contacts.e1[i];
 }
 
+TEST(ContactDetection, ReactionOfASharpCornerInABluntVertexStaysOnTheLineOfAction) {
+  // A's 40-degree corner P (d'_A = d, arc radius d tan 20) just touches, arc on arc, B's 90-degree
+  // vertex V whose short incoming edge (0.4 d) gives it d'_B = 0.2 d. Touching arc on arc, P itself
+  // lies 0.79 d behind V along the line of action: |P - arc| up to d'_A plus the overlap. A reach of
+  // |gap| + d'_B (0.21 d) rejected the crossing near V, and B's reaction went to the end of V's
+  // rounding zone, 7.1e-5 m (0.03 d) off the line of action: a couple on the pair. With d'_A in the
+  // reach it stays on the line.
+  const double d = 0.0022, pi = std::acos(-1.0), half = 20.0 * pi / 180.0;
+  Model m = empty_model(d);
+  const Index B = add_block(m, {{-1, -1}, {-0.3, -1}, {0, -0.4 * d}, {0, 0}, {-1, 0}});
+  const double nvx = std::sqrt(0.5), nvy = std::sqrt(0.5);  // V's bisector, outward
+  const double rb = 0.2 * d, cbx = -0.2 * d, cby = -0.2 * d;  // V's arc: d'_B = 0.2 d, 90 degrees
+  const double ra = d * std::tan(half), pca = d / std::cos(half);
+  const double overlap = 0.01 * d, side = 0.05 * d;  // a little off the bisector: a generic crossing
+  const double cax = cbx + (rb + ra - overlap) * nvx - side * nvy, cay = cby + (rb + ra - overlap) * nvy + side * nvx;
+  const double px = cax - pca * nvx, py = cay - pca * nvy;
+  auto leg = [&](double ang) {  // a point 0.5 m from P along the bisector nv turned by ang
+    const double c = std::cos(ang), s = std::sin(ang);
+    return Pt{px + 0.5 * (c * nvx - s * nvy), py + 0.5 * (s * nvx + c * nvy)};
+  };
+  const Index A = add_block(m, {{px, py}, leg(-half), leg(half)});  // counter-clockwise
+  detect_contacts(m, true);
+  update_contact_geometry(m);
+  const Index p = m.blocks.ring_gp[m.blocks.ring_offset[A]];
+  const Index i = find_contact(m, p, B);
+  ASSERT_GE(i, 0);
+  ASSERT_EQ(m.contacts.type[i], ContactType::CornerCorner);
+  const double dc = std::hypot(cax - cbx, cay - cby);
+  ASSERT_NEAR(m.contacts.gap[i], dc - ra - rb, kGeomTol);  // arc on arc, the geometry intended
+  const auto [x, y] = reaction_point(m, i);
+  const double off_line = (px - x) * m.contacts.ny[i] - (py - y) * m.contacts.nx[i];
+  EXPECT_NEAR(off_line, 0.0, kGeomTol) << "xi " << m.contacts.xi[i] << " on " << m.contacts.e0[i] << "-"
+                                        << m.contacts.e1[i];
+  EXPECT_LE(std::hypot(x, y), d) << "the reaction left V's rounding zone";
+}
+
 TEST(ContactDetection, GapOfARoundedCornerIsContinuousNextToBsRoundedCorner) {
   // A's rounded bottom-right corner P (90 deg, r = d, centre Ca = P + (-d, d)) sunk g into B's top
   // face next to B's rounded corner (1, 1) (centre Cb = (1 - d, 1 - d); B's flat part ends at the
