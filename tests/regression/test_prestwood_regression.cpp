@@ -286,3 +286,35 @@ TEST(Prestwood, VoronoiFillCollapseWithoutImpulses) {
   for (const auto& h : mech) near = near || std::abs(h.x - kPlatenX) <= kNearPlaten;
   EXPECT_TRUE(near) << "no hinge within " << kNearPlaten << " m of the platen: " << list;
 }
+
+// Density scaling on the Voronoi fill (issue 6's lever for the Voronoi cases, docs/performance.md
+// "Session 11"): the variant above with its inertial masses scaled to a 27 us step (its real-mass step
+// is 15.2 us, so most of its gridpoints are scaled, by up to 3.2x) must keep the 1-mm-mean peak of the
+// real-mass run within 2 % (issue 6's band; measured 268.7 kN, -1.2 % on the reference, 458 970 steps)
+// and carry no impulse: heavier masses store more kinetic energy in the fill's sudden rearrangements.
+// At 36 us the peak still holds (+0.5 %) but the post-peak rearrangement at 28.8 mm throws a sample of
+// 411 kN (1.50x the 1-mm-mean peak), which is why the Voronoi cases may go to 27 us and not beyond.
+TEST(Prestwood, VoronoiFillDensityScaledTo27usKeepsThePeakWithoutImpulses) {
+  namespace fs = std::filesystem;
+  const fs::path dir = fs::path(ARCHDEM_BINARY_DIR) / "regression-prestwood-voronoi-scaled";
+  fs::remove_all(dir);
+  fs::create_directories(dir);
+  std::string desc = read_file(std::string(ARCHDEM_SOURCE_DIR) + "/tests/regression/prestwood-voronoi-regression.toml");
+  const std::string shipped = "density_scaling = 9.0e-6";
+  const std::size_t at = desc.find(shipped);
+  ASSERT_NE(at, std::string::npos) << "the description no longer ships " << shipped;
+  desc.replace(at, shipped.size(), "density_scaling = 2.7e-5");
+  { std::ofstream(dir / "scaled.toml") << desc; }
+  RegressionRun r;
+  run_description(dir / "scaled.toml", dir, r);
+  if (HasFatalFailure()) return;
+  const std::vector<double>&load = r.load, &uy = r.uy;
+  const std::size_t first = r.first;
+  const double mean_peak = smoothed_peak_kN(load, uy, first, 1e-3);
+  EXPECT_NEAR(mean_peak, 271.9, 0.02 * 271.9);  // the real-mass run's 1-mm-mean peak (test above)
+  double largest = 0;
+  for (std::size_t k = first; k < load.size(); ++k)
+    if (uy[first] - uy[k] > 1e-4) largest = std::max(largest, load[k] * 1e-3);
+  EXPECT_LE(largest, 1.15 * mean_peak) << "a load impulse of " << largest << " kN on a " << mean_peak << " kN curve";
+  EXPECT_LT(json_number(r.json, "steps"), 0.7 * 823130) << "scaling to 1.8x the real step must save steps";
+}
