@@ -291,9 +291,10 @@ TEST(Prestwood, VoronoiFillCollapseWithoutImpulses) {
 // "Session 11"): the variant above with its inertial masses scaled to a 27 us step (its real-mass step
 // is 15.2 us, so most of its gridpoints are scaled, by up to 3.2x) must keep the 1-mm-mean peak of the
 // real-mass run within 2 % (issue 6's band; measured 268.7 kN, -1.2 % on the reference, 458 970 steps)
-// and carry no impulse: heavier masses store more kinetic energy in the fill's sudden rearrangements.
-// At 36 us the peak still holds (+0.5 %) but the post-peak rearrangement at 28.8 mm throws a sample of
-// 411 kN (1.50x the 1-mm-mean peak), which is why the Voronoi cases may go to 27 us and not beyond.
+// and carry no impulse (measured 1.03x): heavier masses carry more kinetic energy out of the fill's
+// sudden rearrangements. At 36 us the peak still holds (+0.5 %) but the post-peak rearrangement at
+// 28.8 mm threw a sample of 411 kN (1.50x the 1-mm-mean peak; one run), which is why the evidence
+// supports 27 us for the Voronoi cases and not more.
 TEST(Prestwood, VoronoiFillDensityScaledTo27usKeepsThePeakWithoutImpulses) {
   namespace fs = std::filesystem;
   const fs::path dir = fs::path(ARCHDEM_BINARY_DIR) / "regression-prestwood-voronoi-scaled";
