@@ -342,8 +342,8 @@ bool corner_geometry(const Model& m, Index a, Index ka, Index b, ClosestTo&& clo
   // The line of action meets B's boundary under the contact within its reach of P: |gap| (the
   // overlap, or the gap) plus the rounding zone of V (d' of the arc, d for an unrounded vertex) plus,
   // when the gap is measured from A's arc, A's own tangent distance d'_A (no point of that arc is
-  // farther than d'_A from P; without it the crossing of a sharp corner pressed deep into B's arc
-  // fell out of reach and the reaction left the line of action). A
+  // farther than d'_A from P; without it the crossing of a sharp corner at a vertex of B with short
+  // edges, d'_B < d'_A, fell out of reach and the reaction left the line of action). A
   // crossing farther from P is not under the contact: where the line of action is nearly parallel to
   // one of V's edges, its crossing with that edge's line runs off along the edge and flips with
   // round-off; taken as it was (any crossing not beyond V), it sent B's reaction to the far gridpoint
