@@ -115,6 +115,24 @@ double smoothed_peak_kN(const std::vector<double>& load, const std::vector<doubl
   return best * 1e-3;
 }
 
+// Largest load sample past `travel` m of platen travel in the loading stage, kN (past the start-up
+// transient of the prescribed velocity: what the impulse checks compare with the 1-mm-mean peak).
+double largest_load_past_kN(const std::vector<double>& load, const std::vector<double>& uy, std::size_t first,
+                            double travel) {
+  double largest = 0;
+  for (std::size_t k = first; k < load.size(); ++k)
+    if (uy[first] - uy[k] > travel) largest = std::max(largest, load[k] * 1e-3);
+  return largest;
+}
+
+// An empty folder `name` under the build tree for one test's run.
+std::filesystem::path fresh_run_dir(const std::string& name) {
+  const std::filesystem::path dir = std::filesystem::path(ARCHDEM_BINARY_DIR) / name;
+  std::filesystem::remove_all(dir);
+  std::filesystem::create_directories(dir);
+  return dir;
+}
+
 // One run of a description: built with archdem-build and run with archdem-mpi (one rank) in `dir`;
 // its summary and the loading-stage histories (records after the gravity stage's steps).
 struct RegressionRun {
@@ -148,13 +166,18 @@ void run_description(const std::filesystem::path& desc, const std::filesystem::p
   while (out.first < out.step.size() && out.step[out.first] <= n) ++out.first;
 }
 
+// run_description of a description given as text (a shipped one edited by the test), written to
+// dir/variant.toml.
+void run_description_text(const std::string& text, const std::filesystem::path& dir, RegressionRun& out) {
+  { std::ofstream(dir / "variant.toml") << text; }
+  run_description(dir / "variant.toml", dir, out);
+}
+
 }  // namespace
 
 TEST(Prestwood, CoarseCollapseLoadAndMechanism) {
   namespace fs = std::filesystem;
-  const fs::path dir = fs::path(ARCHDEM_BINARY_DIR) / "regression-prestwood";
-  fs::remove_all(dir);
-  fs::create_directories(dir);
+  const fs::path dir = fresh_run_dir("regression-prestwood");
   RegressionRun r;
   run_description(fs::path(ARCHDEM_SOURCE_DIR) / "tests/regression/prestwood-regression.toml", dir, r);
   if (HasFatalFailure()) return;
@@ -208,16 +231,12 @@ TEST(Prestwood, CoarseCollapseLoadAndMechanism) {
 // contact events) are small against the 250-290 kN carried, and the scaled model reaches the same
 // quasi-static states, only with fewer steps (docs/theory.md, "Density scaling").
 TEST(Prestwood, DensityScalingKeepsTheCoarsePeakLoad) {
-  namespace fs = std::filesystem;
-  const fs::path dir = fs::path(ARCHDEM_BINARY_DIR) / "regression-prestwood-scaled";
-  fs::remove_all(dir);
-  fs::create_directories(dir);
+  const std::filesystem::path dir = fresh_run_dir("regression-prestwood-scaled");
   std::string desc = read_file(std::string(ARCHDEM_SOURCE_DIR) + "/tests/regression/prestwood-regression.toml");
   ASSERT_EQ(desc.find("[numerics]"), std::string::npos) << "the description has a [numerics] table already";
   desc += "\n[numerics]\ndensity_scaling = 3.0e-5\n";
-  { std::ofstream(dir / "scaled.toml") << desc; }
   RegressionRun r;
-  run_description(dir / "scaled.toml", dir, r);
+  run_description_text(desc, dir, r);
   if (HasFatalFailure()) return;
   const std::string& json = r.json;
   const auto& load = r.load;
@@ -248,9 +267,7 @@ TEST(Prestwood, DensityScalingKeepsTheCoarsePeakLoad) {
 // flat part to B's rounded corner (docs/validation.md section 5); with only 25 cells of 50 cm the
 // fill of this variant is the most sensitive to the corner geometry.
 TEST(Prestwood, VoronoiFillCollapseWithoutImpulses) {
-  const std::filesystem::path dir = std::filesystem::path(ARCHDEM_BINARY_DIR) / "regression-prestwood-voronoi";
-  std::filesystem::remove_all(dir);
-  std::filesystem::create_directories(dir);
+  const std::filesystem::path dir = fresh_run_dir("regression-prestwood-voronoi");
   RegressionRun r;
   run_description(std::string(ARCHDEM_SOURCE_DIR) + "/tests/regression/prestwood-voronoi-regression.toml", dir, r);
   if (HasFatalFailure()) return;
@@ -265,9 +282,7 @@ TEST(Prestwood, VoronoiFillCollapseWithoutImpulses) {
   // No impulses: past the first 0.1 mm of travel (the start-up transient of the prescribed velocity),
   // no load sample above 1.15x the 1-mm-mean peak (measured 1.02; 1.18 with the lone-corner defect, 1.27
   // with arc-measured corners whose lengths jumped at re-detections, 1.13 with the corner-corner couple).
-  double largest = 0;
-  for (std::size_t k = first; k < load.size(); ++k)
-    if (uy[first] - uy[k] > 1e-4) largest = std::max(largest, load[k] * 1e-3);
+  const double largest = largest_load_past_kN(load, uy, first, 1e-4);
   EXPECT_LE(largest, 1.15 * mean_peak) << "a load impulse of " << largest << " kN on a " << mean_peak << " kN curve";
   {  // peak passed: the last millimetre at least 5 % below the smoothed peak (measured 238.4 kN, -12 %)
     double sum = 0;
@@ -296,26 +311,20 @@ TEST(Prestwood, VoronoiFillCollapseWithoutImpulses) {
 // 28.8 mm threw a sample of 411 kN (1.50x the 1-mm-mean peak; one run), which is why the evidence
 // supports 27 us for the Voronoi cases and not more.
 TEST(Prestwood, VoronoiFillDensityScaledTo27usKeepsThePeakWithoutImpulses) {
-  namespace fs = std::filesystem;
-  const fs::path dir = fs::path(ARCHDEM_BINARY_DIR) / "regression-prestwood-voronoi-scaled";
-  fs::remove_all(dir);
-  fs::create_directories(dir);
+  const std::filesystem::path dir = fresh_run_dir("regression-prestwood-voronoi-scaled");
   std::string desc = read_file(std::string(ARCHDEM_SOURCE_DIR) + "/tests/regression/prestwood-voronoi-regression.toml");
   const std::string shipped = "density_scaling = 9.0e-6";
   const std::size_t at = desc.find(shipped);
   ASSERT_NE(at, std::string::npos) << "the description no longer ships " << shipped;
   desc.replace(at, shipped.size(), "density_scaling = 2.7e-5");
-  { std::ofstream(dir / "scaled.toml") << desc; }
   RegressionRun r;
-  run_description(dir / "scaled.toml", dir, r);
+  run_description_text(desc, dir, r);
   if (HasFatalFailure()) return;
   const std::vector<double>&load = r.load, &uy = r.uy;
   const std::size_t first = r.first;
   const double mean_peak = smoothed_peak_kN(load, uy, first, 1e-3);
   EXPECT_NEAR(mean_peak, 271.9, 0.02 * 271.9);  // the real-mass run's 1-mm-mean peak (test above)
-  double largest = 0;
-  for (std::size_t k = first; k < load.size(); ++k)
-    if (uy[first] - uy[k] > 1e-4) largest = std::max(largest, load[k] * 1e-3);
+  const double largest = largest_load_past_kN(load, uy, first, 1e-4);
   EXPECT_LE(largest, 1.15 * mean_peak) << "a load impulse of " << largest << " kN on a " << mean_peak << " kN curve";
   EXPECT_LT(json_number(r.json, "steps"), 0.7 * 823130) << "scaling to 1.8x the real step must save steps";
 }

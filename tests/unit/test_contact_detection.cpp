@@ -97,6 +97,14 @@ Pt reaction_point(const Model& m, Index c) {
   return {(1 - xi) * m.gp.x[e0] + xi * m.gp.x[e1], (1 - xi) * m.gp.y[e0] + xi * m.gp.y[e1]};
 }
 
+// Distance of B's reaction point from contact c's line of action through A's corner, (P - X) x n: zero
+// when the pair of forces makes no couple.
+double off_line_of_action(const Model& m, Index c) {
+  const Index p = m.contacts.corner[c];
+  const auto [x, y] = reaction_point(m, c);
+  return (m.gp.x[p] - x) * m.contacts.ny[c] - (m.gp.y[p] - y) * m.contacts.nx[c];
+}
+
 // Sum of contact lengths between blocks a and b (both directions).
 double pair_length(const Model& m, Index a, Index b) {
   double s = 0;
@@ -188,19 +196,14 @@ TEST(ContactDetection, CornerCornerNormalAlongArcCentres) {
   // B's reaction goes to an edge of B at its corner q, where the line of action through A's corner
   // crosses it: (P - X) x n = 0, so the pair of forces makes no couple.
   EXPECT_TRUE(m.contacts.e0[i] == q || m.contacts.e1[i] == q);
-  auto on_line_of_action = [&](Index c) {
-    const Index p = m.contacts.corner[c];
-    const auto [x, y] = reaction_point(m, c);
-    return (m.gp.x[p] - x) * m.contacts.ny[c] - (m.gp.y[p] - y) * m.contacts.nx[c];
-  };
-  EXPECT_NEAR(on_line_of_action(i), 0.0, kGeomTol);
+  EXPECT_NEAR(off_line_of_action(m, i), 0.0, kGeomTol);
   // The symmetric contact of B's corner on A is corner-corner too, with the opposite normal.
   const Index j = find_contact(m, q, A);
   ASSERT_GE(j, 0);
   EXPECT_EQ(m.contacts.type[j], ContactType::CornerCorner);
   EXPECT_NEAR(m.contacts.nx[j], -m.contacts.nx[i], kGeomTol);
   EXPECT_NEAR(m.contacts.gap[j], m.contacts.gap[i], kGeomTol);
-  EXPECT_NEAR(on_line_of_action(j), 0.0, kGeomTol);
+  EXPECT_NEAR(off_line_of_action(m, j), 0.0, kGeomTol);
   // Pressed 0.01 d together: the contact forces have no resultant and no moment. With B's reaction
   // at q itself (before session 5) the pair made a couple fn |(P - q) x n| = fn 1.07e-3 m here, a
   // non-conservative moment (sliding the corners round a closed path did net work on them).
@@ -282,10 +285,9 @@ TEST(ContactDetection, ReactionOfASharpCornerInABluntVertexStaysOnTheLineOfActio
   ASSERT_EQ(m.contacts.type[i], ContactType::CornerCorner);
   const double dc = std::hypot(cax - cbx, cay - cby);
   ASSERT_NEAR(m.contacts.gap[i], dc - ra - rb, kGeomTol);  // arc on arc, the geometry intended
+  EXPECT_NEAR(off_line_of_action(m, i), 0.0, kGeomTol)
+      << "xi " << m.contacts.xi[i] << " on " << m.contacts.e0[i] << "-" << m.contacts.e1[i];
   const auto [x, y] = reaction_point(m, i);
-  const double off_line = (px - x) * m.contacts.ny[i] - (py - y) * m.contacts.nx[i];
-  EXPECT_NEAR(off_line, 0.0, kGeomTol) << "xi " << m.contacts.xi[i] << " on " << m.contacts.e0[i] << "-"
-                                        << m.contacts.e1[i];
   EXPECT_LE(std::hypot(x, y), d) << "the reaction left V's rounding zone";
 }
 
