@@ -25,6 +25,12 @@ DetectionReport detect_contacts(Model& m, bool initial);
 
 // Recompute, from current positions, the geometry (facing edge, xi, normal, gap, type) of the existing
 // contacts. Called every step; cheap (looks only at the edges of block B next to the current one).
+// Without `travel`: every contact, and none is left asleep (wake = 0).
+// With `travel` (the solver's sum over steps of the largest gridpoint move, kernels.hpp): a contact whose
+// wake is above it is skipped, and an open contact sets its wake from its opening margin
+// (kContactSleepLipschitz). The forces do not change: a skipped contact is one that carries no force now
+// and could not have closed since.
 void update_contact_geometry(Model& m);
+void update_contact_geometry(Model& m, double travel);
 
 }  // namespace archdem

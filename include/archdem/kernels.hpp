@@ -55,6 +55,20 @@ void lumped_masses(const Model& m, std::span<double> mass);
 // Time step of eq 12: dt = 2 f_R min_i sqrt(m_i / k_i) over gridpoints with k_i > 0.
 double stable_timestep(std::span<const double> mass, std::span<const double> k, double factor);
 
+// Open contacts sleep (update_contact_geometry with travel; docs/theory-contacts.md, "Sleeping open
+// contacts"). The gap between A's rounded corner and B's rounded boundary changes by at most
+// kContactSleepLipschitz times the largest displacement of a gridpoint: the corner point moves by that
+// displacement, a rounded corner's arc by at most about 4x it (its tangent points by the move plus the
+// change of d' plus d' times the turn of the edge, its bulge by d' times the change of the turning
+// angle, d' <= half the shorter edge), B's rounded boundary likewise; about 10 in all, 16 with room
+// (the unit test measures at most ~3 on displaced Voronoi cells). An open contact with margin M (the
+// closure the law needs before the force is non-zero) then cannot close before the solver's travel
+// (a bound on the largest displacement since, sqrt(2) x the sum of the per-step maximum-norm moves)
+// has grown by M / 16. A rounded corner that may switch between being measured from its arc and from
+// its point (only farther than 2d from B, docs/theory-contacts.md) can jump by up to d: then the margin
+// counts d less.
+inline constexpr double kContactSleepLipschitz = 16.0;
+
 struct MotionStats {
   double max_step_move = 0;  // largest |dx| of one gridpoint this step, m
   Index max_step_move_gp = -1;

@@ -137,6 +137,10 @@ struct Contacts {
   // (a matched pair of gridpoints): the twin's contact is merged into this one, once and for good, so a
   // matched pair is one point contact carrying both tributary lengths; -1 when there is no twin.
   std::vector<GlobalId> twin;
+  // Asleep while the solver's travel (kernels.hpp, kContactSleepLipschitz) is below this: the contact is
+  // open by more than any motion since its last geometry update could close, and its geometry waits,
+  // m. 0 (every new or re-detected contact): updated every step.
+  std::vector<double> wake;
 
   std::size_t size() const { return corner.size(); }
   void resize(std::size_t n);
@@ -173,6 +177,7 @@ constexpr void for_each_contact_member(F&& f) {
   f("failed", &C::failed, Value);
   f("dilation", &C::dilation, Value);
   f("twin", &C::twin, Value);  // already a gid
+  f("wake", &C::wake, Value);  // the solver's travel, the same on every rank
 }
 
 constexpr std::size_t contact_field_count() {

@@ -60,6 +60,9 @@ struct SolverState {
   // Upper bound of the adaptive damping coefficient after the first equilibrium: 2 omega_1, critical
   // damping of the fundamental mode (Solver::damping_cap); 0 before it is known.
   double alpha_cap = 0;
+  // Sum over steps of sqrt(2) x the largest maximum-norm move of a gridpoint: a bound on any gridpoint's
+  // displacement between two steps, the clock of sleeping open contacts (update_contact_geometry), m.
+  double travel = 0;
   std::vector<double> gravity_mass, inertial_mass;  // per gridpoint
   std::vector<double> uacc;                                            // per block
   std::vector<History> histories;
@@ -148,7 +151,7 @@ class Solver {
   std::vector<double> term_a_, term_b_;    // per-gridpoint terms of the damping sums (one evaluation)
   ZoneScratch zone_scratch_;               // work arrays of the zone kernel (nodal mixed discretization)
   std::vector<double> unstable_move_;  // per gridpoint: a move per step beyond this is an instability
-  double dt_ = 0, time_ = 0, alpha_ = 0, ratio_ = 1, ke_ = 0, alpha_cap_ = 0;
+  double dt_ = 0, time_ = 0, alpha_ = 0, ratio_ = 1, ke_ = 0, alpha_cap_ = 0, travel_ = 0;
   void set_damping_cap();  // collective: alpha_cap_ = 2 omega_1 from the current (self-weight) deflection
   std::int64_t step_ = 0, remaps_ = 0;
   double max_overlap_ = 0, max_overlap_at_peak_ = 0;

@@ -6,6 +6,7 @@
 #include <span>
 #include <vector>
 
+#include "archdem/kernels.hpp"
 #include "contact/contact_geometry.hpp"
 
 namespace archdem::contact {
@@ -314,6 +315,8 @@ bool corner_geometry(const Model& m, Index a, Index ka, Index b, ClosestTo&& clo
   g.nx = c.nx;
   g.ny = c.ny;
   g.gap = c.gap - ra;
+  g.corner_rounded = va.rounded;
+  g.from_arc = measured;
   const Index* ring_b = m.blocks.ring_gp.data() + m.blocks.ring_offset[b];
   const Index n = m.blocks.ring_size(b);
   // Corner-corner when A's rounded corner meets B's rounded corner (for two arcs |Ca - Cb| - ra - rb,
@@ -690,12 +693,33 @@ struct RoundingCache {
 
 }  // namespace
 
-void update_contact_geometry(Model& m) {
+namespace {
+
+// Travel (a bound on the largest gridpoint displacement) after which open contact i must be updated
+// again; `travel` if it must be updated next step (kernels.hpp, kContactSleepLipschitz).
+inline double wake_at(const Model& m, std::size_t i, const contact::Geometry& g, double travel) {
+  const Contacts& c = m.contacts;
+  const JointMaterial& j = m.joint_materials[c.joint[i]];
+  const bool failed = c.failed[i] != 0;
+  // The law carries no force while kn (gap_ref - gap + dilation) L < -ft L (ft the tension it still
+  // holds; a never-bonded contact with ft = 0 carries none at any opening), contact_law.cpp.
+  if (!failed && j.tension != 0.0) return travel;
+  const double ft = failed ? j.tension_res : j.tension;
+  double margin = g.gap - c.gap_ref[i] - c.dilation[i] - ft / j.kn;
+  // Measured from its arc with a gap below d, a rounded corner stays so while the gap stays below 2d
+  // (the margin is at most the gap); otherwise it may switch, by up to d.
+  if (g.corner_rounded && !(g.from_arc && g.gap < 0.9 * m.rounding)) margin -= m.rounding;
+  return margin > 0 ? travel + margin * (1.0 / kContactSleepLipschitz) : travel;
+}
+
+template <bool kSleep>
+void update_geometry(Model& m, double travel) {
   using namespace contact;
   Contacts& c = m.contacts;
   if (c.size() == 0) return;
   if (m.blocks.ring_pos.size() != m.gp.size())
     throw RunError("update_contact_geometry: block ring index not built (call detect_contacts first)");
+  if constexpr (!kSleep) std::fill(c.wake.begin(), c.wake.end(), 0.0);
   const double d = m.rounding;
   // One cache per thread; it grows only when a model with more boundary vertices comes along.
   static thread_local RoundingCache cache;
@@ -722,6 +746,8 @@ void update_contact_geometry(Model& m) {
     return vertex_at(blk, wrap(k, ring_offset[blk + 1] - ring_offset[blk]));
   };
   for (std::size_t i = 0; i < c.size(); ++i) {
+    if constexpr (kSleep)
+      if (c.wake[i] > travel) continue;  // open, and still certainly open (no force either way)
     const Index a = c.block_a[i], b = c.block_b[i];
     const Index off = ring_offset[b];
     const Index ka = m.blocks.ring_pos[c.corner[i]] - ring_offset[a];
@@ -745,7 +771,14 @@ void update_contact_geometry(Model& m) {
     c.nx[i] = g.nx;
     c.ny[i] = g.ny;
     c.gap[i] = g.gap;
+    if constexpr (kSleep) c.wake[i] = wake_at(m, i, g, travel);
   }
 }
+
+}  // namespace
+
+void update_contact_geometry(Model& m) { update_geometry<false>(m, 0.0); }
+
+void update_contact_geometry(Model& m, double travel) { update_geometry<true>(m, travel); }
 
 }  // namespace archdem

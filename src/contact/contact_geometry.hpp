@@ -54,6 +54,9 @@ struct Geometry {
   ContactType type = ContactType::CornerEdge;
   Index e0 = -1, e1 = -1;  // gridpoints of block B
   double xi = 0, nx = 0, ny = 0, gap = 0;
+  // How the gap was measured: from A's rounded corner's arc, or from the corner point (unrounded, or a
+  // rounded corner farther than 2d from B). A rounded corner can switch between the two (by up to d).
+  bool corner_rounded = false, from_arc = false;
 };
 
 // Contact geometry of the corner at local ring index ka of block a against block b

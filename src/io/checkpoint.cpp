@@ -113,7 +113,7 @@ void write_checkpoint(const Checkpoint& ck, const std::string& path) {
     put(h, "/solver/doubles",
         std::vector<double>{s.time, s.dt, s.alpha, s.ratio, s.ke, s.peak_load, s.disp_at_peak, s.drop_since,
                             s.damping_bound[0], s.damping_bound[1], s.load_smooth, s.load_smooth_at, s.peak_raw,
-                            s.alpha_cap});
+                            s.alpha_cap, s.travel});
     put(h, "/solver/gravity_mass", s.gravity_mass);
     put(h, "/solver/inertial_mass", s.inertial_mass);
     put(h, "/solver/uacc", s.uacc);
@@ -176,14 +176,16 @@ Checkpoint read_checkpoint(const std::string& path) {
              nh = static_cast<std::size_t>(sc[10]);
   // 8 values before the damping-sum bounds were added (then 0: the first step re-sums, exact as well).
   const std::size_t nd = length(h, "/solver/doubles", path);
-  // 13 before the damping cap (then 0: no cap, as that run had).
-  if (nd != 8 && nd != 10 && nd != 13 && nd != 14)
-    throw InputError("checkpoint '" + path + "': /solver/doubles has " + std::to_string(nd) + " values, expected 14");
+  // 13 before the damping cap (then 0: no cap, as that run had); 14 before sleeping contacts (then 0,
+  // with every contact awake: the forces are the same).
+  if (nd != 8 && nd != 10 && nd != 13 && nd != 14 && nd != 15)
+    throw InputError("checkpoint '" + path + "': /solver/doubles has " + std::to_string(nd) + " values, expected 15");
   const auto d = get<double>(h, "/solver/doubles", nd, path);
   s.time = d[0]; s.dt = d[1]; s.alpha = d[2]; s.ratio = d[3]; s.ke = d[4]; s.peak_load = d[5]; s.disp_at_peak = d[6]; s.drop_since = d[7];
   if (nd >= 10) s.damping_bound = {d[8], d[9]};
   if (nd >= 13) { s.load_smooth = d[10]; s.load_smooth_at = d[11]; s.peak_raw = d[12]; }
   if (nd >= 14) s.alpha_cap = d[13];
+  if (nd >= 15) s.travel = d[14];
   const std::size_t ngp = ck.gridpoints, nz = ck.zones;
   s.gravity_mass = get<double>(h, "/solver/gravity_mass", ngp, path);
   s.inertial_mass = get<double>(h, "/solver/inertial_mass", ngp, path);
@@ -198,7 +200,14 @@ Checkpoint read_checkpoint(const std::string& path) {
   // Each field is read as the type it has in the model (the type it was written with).
   auto read = [&](const std::string& group, std::size_t n) {
     return [&, group, n](const char* name, auto& v, FieldRole) {
-      v = get<typename std::decay_t<decltype(v)>::value_type>(h, group + name, n, path);
+      using T = typename std::decay_t<decltype(v)>::value_type;
+      // Written before contacts could sleep: none asleep.
+      if (group == "/contacts/" && std::string(name) == "wake" &&
+          H5Lexists(h, (group + name).c_str(), H5P_DEFAULT) <= 0) {
+        v.assign(n, T{});
+        return;
+      }
+      v = get<T>(h, group + name, n, path);
     };
   };
   ck.gp.resize(ngp);

@@ -104,6 +104,7 @@ void Solver::for_each_state_field(Self& sv, State& st, F&& f) {
   f(sv.peak_raw_, st.peak_raw);
   f(sv.damping_bound_, st.damping_bound);
   f(sv.alpha_cap_, st.alpha_cap);
+  f(sv.travel_, st.travel);
   f(sv.histories_, st.histories);
 }
 
@@ -232,7 +233,7 @@ void Solver::step(bool measure) {
   }
   {
     PhaseTimer t{phase_s_[kPhaseContacts]};
-    update_contact_geometry(m_);
+    update_contact_geometry(m_, travel_);
     contact_forces(m_, dt_, fmag);
   }
   {
@@ -292,16 +293,19 @@ void Solver::step(bool measure) {
     if (exact_ke)
       for (std::size_t i = 0; i < n; ++i)
         if (owned(i)) measure_sums_.observe(2, ke_term(i));
-    double mx[8] = {instability_measure(st.max_step_move, st.max_step_move_gp), remap ? 1.0 : 0.0,
-                    damping_bound_[0], damping_bound_[1], fmax_, measure_sums_.local_max(0),
+    double mx[9] = {instability_measure(st.max_step_move, st.max_step_move_gp), remap ? 1.0 : 0.0,
+                    damping_bound_[0], damping_bound_[1], st.max_step_move, fmax_, measure_sums_.local_max(0),
                     measure_sums_.local_max(1), measure_sums_.local_max(2)};
-    comm_.max(std::span<double>(mx, measure ? 8 : 4));
+    comm_.max(std::span<double>(mx, measure ? 9 : 5));
     check_motion(st.max_step_move, st.max_step_move_gp, mx[0]);
     flag = mx[1];
     damping_bound_ = {mx[2], mx[3]};
+    // The largest move, Euclidean bound of the maximum-norm one: the same on every rank, so contacts
+    // sleep at the same steps on any partition.
+    travel_ += std::sqrt(2.0) * mx[4];
     if (measure) {
       // Pass 2 of the ratio and kinetic-energy sums (forces and fmag_ are as before integration).
-      measure_sums_.scale_from_max(std::span<const double>(mx + 5, 3));
+      measure_sums_.scale_from_max(std::span<const double>(mx + 6, 3));
       for (std::size_t i = 0; i < n; ++i) {
         if (!owned(i)) continue;
         if (p.fix[i] != kFixXY) {
@@ -313,7 +317,7 @@ void Solver::step(bool measure) {
       double out[3];
       measure_sums_.finish(comm_, out);
       const double typical = out[1] > 0 ? out[0] / out[1] : 0.0;
-      ratio_ = typical > 0 ? mx[4] / typical : 0.0;
+      ratio_ = typical > 0 ? mx[5] / typical : 0.0;
       if (exact_ke) ke_ = out[2];
       if (!std::isfinite(ratio_)) throw RunError("unbalanced-force ratio is not finite at step " + std::to_string(step_));
     }

@@ -7,6 +7,7 @@
 // twelve rounding lengths; and around rounded polygons, where the whole-ring fallback runs.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <cstring>
@@ -15,6 +16,7 @@
 
 #include "archdem/contact_detection.hpp"
 #include "archdem/geometry.hpp"
+#include "archdem/kernels.hpp"
 #include "archdem/model.hpp"
 #include "archdem/synthetic.hpp"
 #include "contact/contact_geometry.hpp"
@@ -225,4 +227,124 @@ TEST(ContactGeometryUpdate, FeatureFirstEqualsWindowSearchAnywhereAroundRoundedP
   }
   EXPECT_GT(outside_window, 100);
   std::printf("points checked %ld, feature outside the window %ld\n", checked, outside_window);
+}
+
+namespace {
+
+// Moves every block rigidly by its own velocity (per step, in units of the rounding length) and every
+// gridpoint by a random jiggle on top; returns the largest Euclidean move of a gridpoint.
+double move_blocks(Model& m, const std::vector<double>& bvx, const std::vector<double>& bvy, double jiggle,
+                   std::mt19937_64& rng) {
+  std::uniform_real_distribution<double> u(-1.0, 1.0);
+  double largest = 0;
+  for (std::size_t g = 0; g < m.gp.size(); ++g) {
+    const Index b = m.gp.block[g];
+    const double dx = bvx[b] + jiggle * u(rng), dy = bvy[b] + jiggle * u(rng);
+    m.gp.x[g] += dx;
+    m.gp.y[g] += dy;
+    largest = std::max(largest, std::hypot(dx, dy));
+  }
+  return largest;
+}
+
+}  // namespace
+
+// The bound the sleeping of open contacts rests on (kernels.hpp, kContactSleepLipschitz): between two
+// geometry updates the gap moves by at most a few times the largest gridpoint displacement. Voronoi
+// cells (sharp and blunt corners, short edges, nearly flat unrounded ring vertices), first displaced by
+// a rounding length so that contacts are open, closed and sliding, then displaced again by 1e-3 d:
+// the gap's change over the largest move stays within half the constant the kernel assumes. A rounded
+// corner that switched between being measured from its arc and from its point is allowed its jump d.
+TEST(ContactGeometryUpdate, GapMovesAtMostHalfTheSleepBoundPerGridpointMove) {
+  using namespace contact;
+  double worst = 0;
+  long checked = 0, switched = 0;
+  for (std::uint64_t seed : {1u, 2u, 3u}) {
+    Model start = voronoi_model(seed);
+    detect_contacts(start, true);
+    std::mt19937_64 rng(200 + seed);
+    jiggle(start, start.rounding, rng);
+    update_contact_geometry(start);
+    const double d = start.rounding;
+    for (int trial = 0; trial < 4; ++trial) {
+      Model m = start;
+      const Contacts& c = m.contacts;
+      std::vector<Geometry> before(c.size());
+      std::vector<bool> has(c.size());
+      auto local = [&](std::size_t i, Index& ka, Index& kb) {
+        ka = m.blocks.ring_pos[c.corner[i]] - m.blocks.ring_offset[c.block_a[i]];
+        kb = m.blocks.ring_pos[c.e0[i]] - m.blocks.ring_offset[c.block_b[i]];
+      };
+      for (std::size_t i = 0; i < c.size(); ++i) {
+        Index ka, kb;
+        local(i, ka, kb);
+        has[i] = corner_geometry_window(m, c.block_a[i], ka, c.block_b[i], kb, d, before[i]);
+      }
+      std::vector<double> zero(m.blocks.size(), 0.0);
+      const double move = move_blocks(m, zero, zero, 1e-3 * d, rng);
+      for (std::size_t i = 0; i < c.size(); ++i) {
+        if (!has[i]) continue;
+        Index ka, kb;
+        local(i, ka, kb);
+        Geometry g;
+        if (!corner_geometry_window(m, c.block_a[i], ka, c.block_b[i], kb, d, g)) continue;
+        ++checked;
+        const double change = std::abs(g.gap - before[i].gap);
+        if (g.from_arc != before[i].from_arc) {
+          ++switched;
+          EXPECT_LE(change, d + kContactSleepLipschitz * move) << "contact " << i;
+          continue;
+        }
+        worst = std::max(worst, change / move);
+      }
+    }
+  }
+  EXPECT_GT(checked, 5000);
+  EXPECT_LE(worst, 0.5 * kContactSleepLipschitz);
+  std::printf("contacts checked %ld, largest gap change / largest move %.3f, arc/point switches %ld\n", checked,
+              worst, switched);
+}
+
+// What sleeping must never do: skip the update of a contact that carries force. Blocks of Voronoi
+// cells move rigidly at their own constant velocities (up to 1e-3 d per step, so gaps open and close by
+// up to a rounding length over the run) with a jiggle of every gridpoint on top; the same motion is
+// given to a model updated every step and to one that lets open contacts sleep on the travel bound.
+// Wherever the sleeping model skipped a contact, the contact is open in the reference (no force).
+TEST(ContactGeometryUpdate, SleepingSkipsOnlyContactsThatAreOpen) {
+  long skipped = 0, updates = 0;
+  for (std::uint64_t seed : {1u, 2u}) {
+    Model start = voronoi_model(seed);
+    start.joint_materials[0].tension = 0.0;  // never bonded: open means no force
+    detect_contacts(start, true);
+    std::mt19937_64 rng(300 + seed);
+    jiggle(start, 0.5 * start.rounding, rng);
+    update_contact_geometry(start);
+    const double d = start.rounding;
+    std::uniform_real_distribution<double> u(-1.0, 1.0);
+    std::vector<double> bvx(start.blocks.size()), bvy(start.blocks.size());
+    for (std::size_t b = 0; b < bvx.size(); ++b) {
+      bvx[b] = 1e-3 * d * u(rng);
+      bvy[b] = 1e-3 * d * u(rng);
+    }
+    Model ref = start, sleep = start;
+    double travel = 0;
+    for (int step = 0; step < 1000; ++step) {
+      std::mt19937_64 twin = rng;  // the same motion for both
+      move_blocks(ref, bvx, bvy, 1e-5 * d, twin);
+      travel += move_blocks(sleep, bvx, bvy, 1e-5 * d, rng);
+      const std::vector<double> wake = sleep.contacts.wake;  // asleep this step: wake > travel
+      update_contact_geometry(ref);
+      update_contact_geometry(sleep, travel);
+      const Contacts& r = ref.contacts;
+      for (std::size_t i = 0; i < r.size(); ++i) {
+        ++updates;
+        if (!(wake[i] > travel)) continue;
+        ++skipped;
+        ASSERT_GT(r.gap[i] - r.gap_ref[i] - r.dilation[i], 0.0)
+            << "contact " << i << " skipped at step " << step << " while closed (seed " << seed << ")";
+      }
+    }
+  }
+  EXPECT_GT(skipped, 10000);
+  std::printf("contact updates %ld, skipped while asleep %ld\n", updates, skipped);
 }
