@@ -61,7 +61,7 @@ double stable_timestep(std::span<const double> mass, std::span<const double> k, 
 // displacement, a rounded corner's arc by at most about 4x it (its tangent points by the move plus the
 // change of d' plus d' times the turn of the edge, its bulge by d' times the change of the turning
 // angle, d' <= half the shorter edge), B's rounded boundary likewise; about 10 in all, 16 with room
-// (the unit test measures at most ~3 on displaced Voronoi cells). An open contact with margin M (the
+// (the unit test measures at most 1.6 on displaced Voronoi cells). An open contact with margin M (the
 // closure the law needs before the force is non-zero) then cannot close before the solver's travel
 // (a bound on the largest displacement since, sqrt(2) x the sum of the per-step maximum-norm moves)
 // has grown by M / 16. A rounded corner that may switch between being measured from its arc and from
