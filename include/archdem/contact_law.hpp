@@ -22,6 +22,14 @@ struct ContactLawState {
 // (dfs = -ks * dus * length). Details and the failure logic: docs/theory-contacts.md.
 void coulomb_slip(const JointMaterial& j, double length, double overlap, double dus, ContactLawState& s);
 
+// How much further a contact must close (m) before coulomb_slip gives it any force: positive while it
+// is open by more than that, -inf while it may carry force or change state at any opening (an intact
+// bond with tensile strength: it breaks once pulled beyond it). A never-bonded contact (tension 0) is
+// marked failed by the first open step; the margin already counts the residual tension it then holds. `overlap` and `dilation` as in
+// coulomb_slip. The twin of coulomb_slip's no-force branches (test ContactLaw.OpenMarginAgreesWithTheLaw);
+// update_contact_geometry lets a contact with a positive margin sleep.
+double open_margin(const JointMaterial& j, bool failed, double overlap, double dilation);
+
 // Trigonometric constants of a joint material, computed once per material (not per contact per step).
 struct JointLawConstants {
   double tan_phi = 0, tan_phi_res = 0, tan_psi = 0;

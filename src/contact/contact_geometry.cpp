@@ -6,6 +6,7 @@
 #include <span>
 #include <vector>
 
+#include "archdem/contact_law.hpp"
 #include "archdem/kernels.hpp"
 #include "contact/contact_geometry.hpp"
 
@@ -699,13 +700,7 @@ namespace {
 // again; `travel` if it must be updated next step (kernels.hpp, kContactSleepLipschitz).
 inline double wake_at(const Model& m, std::size_t i, const contact::Geometry& g, double travel) {
   const Contacts& c = m.contacts;
-  const JointMaterial& j = m.joint_materials[c.joint[i]];
-  const bool failed = c.failed[i] != 0;
-  // The law carries no force while kn (gap_ref - gap + dilation) L < -ft L (ft the tension it still
-  // holds; a never-bonded contact with ft = 0 carries none at any opening), contact_law.cpp.
-  if (!failed && j.tension != 0.0) return travel;
-  const double ft = failed ? j.tension_res : j.tension;
-  double margin = g.gap - c.gap_ref[i] - c.dilation[i] - ft / j.kn;
+  double margin = open_margin(m.joint_materials[c.joint[i]], c.failed[i] != 0, c.gap_ref[i] - g.gap, c.dilation[i]);
   // Measured from its arc with a gap below d, a rounded corner stays so while the gap stays below 2d
   // (the margin is at most the gap); otherwise it may switch, by up to d.
   if (g.corner_rounded && !(g.from_arc && g.gap < 0.9 * m.rounding)) margin -= m.rounding;

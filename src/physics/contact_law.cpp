@@ -1,6 +1,7 @@
 // Coulomb-slip joint law of a point contact (paper 2.2, eqs 3-5; UDEC's "joint area contact
 // Coulomb slip" model). Equations and the failure logic: docs/theory-contacts.md.
 #include <cmath>
+#include <limits>
 
 #include "archdem/contact_law.hpp"
 #include "archdem/model.hpp"
@@ -13,6 +14,15 @@ JointLawConstants joint_law_constants(const JointMaterial& j) {
   k.tan_phi_res = std::tan(deg2rad(j.friction_res_deg));
   k.tan_psi = std::tan(deg2rad(j.dilation_deg));
   return k;
+}
+
+double open_margin(const JointMaterial& j, bool failed, double overlap, double dilation) {
+  // No force while kn (overlap + dilation) L < -ft L, ft the tension it still holds (the branches of
+  // coulomb_slip below with s.failed or ft = 0). A never-bonded contact (tension 0) that opens is
+  // marked failed in that very step, and from then on holds the residual tension: so ft = tension_res
+  // in both cases, or the margin would count tension_res / kn too much.
+  if (!failed && j.tension != 0.0) return -std::numeric_limits<double>::infinity();
+  return -overlap - dilation - j.tension_res / j.kn;
 }
 
 void coulomb_slip(const JointMaterial& j, double length, double overlap, double dus, ContactLawState& s) {

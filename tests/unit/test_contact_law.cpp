@@ -4,6 +4,8 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdint>
+#include <limits>
 
 #include "archdem/contact_law.hpp"
 #include "archdem/model.hpp"
@@ -181,4 +183,56 @@ TEST(ContactLaw, DilationRaisesNormalForceByPlasticSlipTanPsi) {
   coulomb_slip(j, L, overlap, dus, z);
   EXPECT_EQ(z.dilation, 0.0);
   EXPECT_NEAR(z.fn, fn0, kRel * fn0);
+}
+
+// open_margin is the twin of the law's no-force branches (update_contact_geometry lets a contact with
+// a positive margin sleep, so the two must agree): over random joints (with and without bond and
+// residual tension), failed or not, and random overlaps and dilations, a positive margin means the law
+// gives no force, sets the open bit and changes nothing else but `failed` of a never-bonded contact,
+// and gives no force again on the next step at the same overlap (with the residual tension it now
+// holds); a margin below zero (beyond round-off) means the law does not take a no-force branch from
+// that next step on (so the margin is also no smaller than it need be). An
+// intact bond with tension (-inf) is exercised too.
+TEST(ContactLaw, OpenMarginAgreesWithTheLaw) {
+  std::uint64_t x = 12345;
+  auto u = [&x]() {  // xorshift in [0, 1): deterministic, no <random> state to share
+    x ^= x << 13; x ^= x >> 7; x ^= x << 17;
+    return static_cast<double>(x >> 11) * (1.0 / 9007199254740992.0);
+  };
+  const double L = 0.05;
+  long open = 0, closed = 0, bonded = 0;
+  for (int n = 0; n < 20000; ++n) {
+    JointMaterial j = joint();
+    j.tension = u() < 0.5 ? 0.0 : 1.0e5 * u();
+    j.tension_res = u() < 0.5 ? 0.0 : 2.0e4 * u();
+    const bool failed = u() < 0.7;
+    const double overlap = (u() - 0.5) * 2e-4, dilation = u() < 0.5 ? 0.0 : 2e-5 * u();
+    const double margin = open_margin(j, failed, overlap, dilation);
+    ContactLawState s;
+    s.fs = 1e3 * (u() - 0.5);
+    s.failed = failed ? 1 : 0;
+    s.dilation = dilation;
+    coulomb_slip(j, L, overlap, 1e-7, s);
+    if (margin == -std::numeric_limits<double>::infinity()) {
+      ++bonded;
+      EXPECT_TRUE(!failed && j.tension != 0.0);
+    } else if (margin > 0) {
+      ++open;
+      EXPECT_EQ(s.fn, 0.0) << "margin " << margin;
+      EXPECT_EQ(s.fs, 0.0) << "margin " << margin;
+      EXPECT_TRUE(s.failed == (failed ? 1 : 0) || (!failed && j.tension == 0.0));
+      EXPECT_NE(s.state & kContactOpen, 0);
+      coulomb_slip(j, L, overlap, 1e-7, s);
+      EXPECT_EQ(s.fn, 0.0) << "next step, margin " << margin << ", tension_res " << j.tension_res;
+      EXPECT_EQ(s.fs, 0.0) << "next step, margin " << margin;
+    } else if (margin < -1e-12 * (std::abs(overlap) + dilation + 1e-9)) {
+      ++closed;
+      // The margin is exact once a never-bonded contact carries its residual tension: from the next step.
+      coulomb_slip(j, L, overlap, 1e-7, s);
+      EXPECT_EQ(s.state & kContactOpen, 0) << "margin " << margin;
+    }
+  }
+  EXPECT_GT(open, 3000);
+  EXPECT_GT(closed, 3000);
+  EXPECT_GT(bonded, 1000);
 }
