@@ -363,8 +363,21 @@ with h5py.File(d / "results.h5", "w") as f:
     {"name": "gravity", "steps": n_g * 100}, {"name": "platen", "steps": n * 100}]}))
 k = study.secant_stiffness(d)
 assert k is not None and abs(k - 13.0) < 0.05, k
+# The quasi-static columns on a smooth 20 kN/mm curve with one sample at twice the curve at 4 mm and the
+# unbalanced-force ratio rising through 0.5 there once: one sample above 1.15x, largest 2x, one event.
+q = d.parent / "impulse"; q.mkdir(parents=True, exist_ok=True)
+load = 20 * (u * 1e3); ratio = np.full(u.size, 0.01)
+i = n_g + int(np.argmin(np.abs(u[n_g:] - 4e-3))); load[i] *= 2; ratio[i - 1:i + 2] = 0.9
+with h5py.File(q / "results.h5", "w") as f:
+    h = f.create_group("histories")
+    h["step"] = step; h["platen_uy"] = -u - 1e-3; h["platen_reaction"] = load * 1e3; h["unbalanced_ratio"] = ratio
+(q / "summary.json").write_text((d / "summary.json").read_text())
+c = study.impulse_columns(study.quasi_static(q))
+assert c["quasi_static"] == "no" and c["samples_above_1_15x"] == 1 and c["ratio_events"] == 1, c
+assert abs(c["largest_over_1mm_mean"] - 2.0) < 0.05, c
+assert study.impulse_columns(study.quasi_static(d))["quasi_static"] is None  # no ratio history: unknown
 PY
-  echo "study driver: a twin borrows the run, reruns skip, table and SLURM script complete, a changed case runs alone, runs of other binaries are stale, the secant stiffness is right"
+  echo "study driver: a twin borrows the run, reruns skip, table and SLURM script complete, a changed case runs alone, runs of other binaries are stale, the secant stiffness and the quasi-static columns are right"
   ;;
 *) fail "unknown check" ;;
 esac
