@@ -446,18 +446,22 @@ def near_platen(hs, xp, tol):
     return xp is not None and any(abs(h["x_m"] - xp) <= tol for h in hs)
 
 
-def quasi_static(run_dir):
+def quasi_static_columns(run_dir):
     """Whether a run's loading stage stayed quasi-static, by scripts/load_impulses.py: its load samples
     above 1.15x the mean over the 1 mm of travel around them (none on a quasi-static run; the criterion
     of the Voronoi regression ctest), the largest such ratio, and the events in which the
     unbalanced-force ratio rose through 0.5. A run that leaves the quasi-static regime still has a
-    smoothed peak, but it is not a static capacity (docs/validation.md, "Honest notes"). None without
-    h5py or without a loading stage past 0.1 mm."""
+    smoothed peak, but it is not a static capacity (docs/validation.md, "Honest notes"). All None
+    without h5py, without the ratio history or without a loading stage past 0.1 mm."""
     try:
         import load_impulses
-        return load_impulses.analyse(run_dir)
+        a = load_impulses.analyse(run_dir)
     except (ImportError, OSError, KeyError, ValueError):
-        return None
+        a = None
+    if a is None:
+        return dict(quasi_static=None, samples_above_1_15x=None, largest_over_1mm_mean=None, ratio_events=None)
+    return dict(quasi_static="yes" if a["above"] == 0 else "no", samples_above_1_15x=a["above"],
+                largest_over_1mm_mean=a["largest"], ratio_events=a["events"])
 
 
 def secant_stiffness(run_dir, a_mm=1.0, b_mm=5.0, half_mm=0.25):
@@ -481,13 +485,6 @@ def secant_stiffness(run_dir, a_mm=1.0, b_mm=5.0, half_mm=0.25):
 
     la, lb = at(a_mm), at(b_mm)
     return None if la is None or lb is None else (lb - la) / (b_mm - a_mm)
-
-
-def impulse_columns(a):
-    if a is None:
-        return dict(quasi_static=None, samples_above_1_15x=None, largest_over_1mm_mean=None, ratio_events=None)
-    return dict(quasi_static="yes" if a["above"] == 0 else "no", samples_above_1_15x=a["above"],
-                largest_over_1mm_mean=a["largest"], ratio_events=a["events"])
 
 
 def gather(study, cases, sdir, args):
@@ -522,7 +519,7 @@ def gather(study, cases, sdir, args):
                 max_overlap_at_peak_over_rounding=s.get("max_overlap_at_peak_over_rounding"),
                 remaps=s.get("remaps"),
                 stiffness_1_5mm_kN_per_mm=secant_stiffness(d / "run"),
-                **impulse_columns(quasi_static(d / "run")),
+                **quasi_static_columns(d / "run"),
                 zones=s.get("zones"), steps=s.get("steps"), ranks=s.get("ranks"), wall_time_s=s.get("wall_time_s"))
         rows.append(row)
     keys = []

@@ -372,10 +372,10 @@ with h5py.File(q / "results.h5", "w") as f:
     h = f.create_group("histories")
     h["step"] = step; h["platen_uy"] = -u - 1e-3; h["platen_reaction"] = load * 1e3; h["unbalanced_ratio"] = ratio
 (q / "summary.json").write_text((d / "summary.json").read_text())
-c = study.impulse_columns(study.quasi_static(q))
+c = study.quasi_static_columns(q)
 assert c["quasi_static"] == "no" and c["samples_above_1_15x"] == 1 and c["ratio_events"] == 1, c
 assert abs(c["largest_over_1mm_mean"] - 2.0) < 0.05, c
-assert study.impulse_columns(study.quasi_static(d))["quasi_static"] is None  # no ratio history: unknown
+assert study.quasi_static_columns(d)["quasi_static"] is None  # no ratio history: unknown
 PY
   echo "study driver: a twin borrows the run, reruns skip, table and SLURM script complete, a changed case runs alone, runs of other binaries are stale, the secant stiffness and the quasi-static columns are right"
   ;;
