@@ -100,6 +100,11 @@ void query(const Model& m, const EdgeGrid& g, const Ring& ring, double px, doubl
 // faces for the edge to count in the contact length (60 deg: beyond that it is a side, not a joint).
 constexpr double kFacingCos = 0.5;
 
+// How deep (times d) the other face of a closed joint may lie inside A and still cover A's edge in the
+// contact length (section 3 of docs/theory-contacts.md): the query radius, beyond any overlap the
+// rounded-corner geometry represents.
+constexpr double kCoverOverlap = 3.0;
+
 struct NewContact {
   GlobalId key_corner, key_block;
   Index corner, a, b, ka;  // ka: ring position of the corner
@@ -250,8 +255,14 @@ DetectionReport detect_contacts_with_cell(Model& m, bool initial, double cell_si
       const double s1 = (m.gp.x[h1] - ax) * tx + (m.gp.y[h1] - ay) * ty;
       const double n0 = (m.gp.x[h0] - ax) * ty - (m.gp.y[h0] - ay) * tx;
       const double n1 = (m.gp.x[h1] - ax) * ty - (m.gp.y[h1] - ay) * tx;
-      // Only the facing side of the interface: opposite direction, both ends within d of the line.
-      if (!(s1 < s0) || std::abs(n0) > d + tol || std::abs(n1) > d + tol) continue;
+      // Only the facing side of the interface: opposite direction, both ends within d of the line on
+      // the outside of A (as far as a contact reaches) and within kCoverOverlap d inside it. A closed
+      // joint's faces overlap by kn-overlaps of order d under load (soft cell joints under the platen:
+      // 1.3 d); with a band of d on both sides the cover came and went with every vibration, the
+      // length doubled at each deep swing and halved at each shallow one, and that lagged length
+      // pumped energy into the joint (session 14, docs/theory-contacts.md section 3).
+      const double inside = -kCoverOverlap * d - tol, outside = d + tol;
+      if (!(s1 < s0) || n0 > outside || n1 > outside || n0 < inside || n1 < inside) continue;
       cov += std::max(0.0, std::min(s0, len) - std::max(s1, 0.0));
     }
     return std::min(cov, len);
@@ -305,9 +316,17 @@ DetectionReport detect_contacts_with_cell(Model& m, bool initial, double cell_si
   // reference position as P (a matched pair of the mesh) gives two candidates, (P, B) and (Q, A), at
   // one physical point. They become one contact carrying both lengths, so that the end of an interface,
   // where one of the two faces a rounded corner and stays apart, is not lost. The choice uses only the
-  // reference and current geometry (the same on every rank), and the pair must still be within d of each
-  // other: keep the one that touches (smaller gap, to
-  // 1e-3 d), then the smaller corner gid. If the keeper changes, it takes over its twin's history.
+  // reference and current geometry (the same on every rank, docs/parallel.md), and neither decision
+  // follows a quantity that swings with vibration (session 14, docs/theory-contacts.md section 3):
+  // each change of the choice changes the force at once, and when the choice followed the deeper gap
+  // and the distance |P - Q| the changes only ever raised it, a pump that kept elastic Voronoi fills
+  // vibrating under the platen.
+  // - The pair stays one contact while P and Q have not slid apart along the joint by more than d: the
+  //   separation along their shared edge. (|P - Q| also counts the overlap, which at soft joints under
+  //   load reaches d; the contact normals are no guide, a corner-corner normal turns with the overlap.)
+  // - The keeper is the smaller corner gid. Both measure the same overlap (both corners rounded, the
+  //   gap from the arcs: 0 for a matched pair at rest); if the keeper changes (its candidate is not
+  //   found), the new one takes over its twin's history.
   std::vector<GlobalId> twin_of(found.size(), -1);
   std::vector<char> absorbed(found.size(), 0);
   const double coincide = 1e-3 * d + tol;
@@ -316,13 +335,25 @@ DetectionReport detect_contacts_with_cell(Model& m, bool initial, double cell_si
     const auto& f = found[i];
     for (Index q : {f.g.e0, f.g.e1}) {
       if (std::hypot(m.gp.x0[q] - m.gp.x0[f.corner], m.gp.y0[q] - m.gp.y0[f.corner]) > coincide) continue;
-      // ... and still together (within d): blocks that slid apart no longer share the point.
-      if (std::hypot(m.gp.x[q] - m.gp.x[f.corner], m.gp.y[q] - m.gp.y[f.corner]) > d) continue;
       const std::ptrdiff_t j = find_new(m.gp.gid[q], bl.gid[f.a]);
       if (j < 0 || absorbed[j] || twin_of[j] >= 0) continue;
-      const auto& g = found[j];
-      const bool keep_i = f.g.gap < g.g.gap - coincide ||
-                          (std::abs(f.g.gap - g.g.gap) <= coincide && f.key_corner < g.key_corner);
+      // ... and still together: blocks that slid apart along the joint by more than d no longer share
+      // the point. Along the joint: the edge of A from P to its neighbour that was matched with Q's
+      // neighbour on B (the shared edge of the mesh); without one, the full distance.
+      const double sx = m.gp.x[q] - m.gp.x[f.corner], sy = m.gp.y[q] - m.gp.y[f.corner];
+      double slid = std::hypot(sx, sy);
+      const Index kq = bl.ring_pos[q];
+      const Index ep[2][2] = {{bl.ring_gp[ring.next(m, f.ka)], bl.ring_gp[ring.prev(m, kq)]},
+                              {bl.ring_gp[ring.prev(m, f.ka)], bl.ring_gp[ring.next(m, kq)]}};
+      for (const auto& [pa, qb] : ep) {
+        if (std::hypot(m.gp.x0[pa] - m.gp.x0[qb], m.gp.y0[pa] - m.gp.y0[qb]) > coincide) continue;
+        const double tx = m.gp.x[pa] - m.gp.x[f.corner], ty = m.gp.y[pa] - m.gp.y[f.corner];
+        const double tl = std::hypot(tx, ty);
+        if (tl > 0) slid = std::abs(sx * tx + sy * ty) / tl;
+        break;
+      }
+      if (slid > d) continue;
+      const bool keep_i = f.key_corner < found[j].key_corner;
       const std::size_t keep = keep_i ? i : static_cast<std::size_t>(j), drop = keep_i ? static_cast<std::size_t>(j) : i;
       absorbed[drop] = 1;
       length[keep] += length[drop];

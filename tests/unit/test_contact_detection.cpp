@@ -416,6 +416,45 @@ TEST(ContactDetection, DeletedWhenSeparatedAndHistoryKeptAcrossRedetection) {
   EXPECT_EQ(r.deleted, 2);
 }
 
+// A matched pair of corners (a twin pair) is one contact. Under load at a soft joint the overlap
+// reaches the rounding length and swings with every vibration; the pair's decisions must not follow it.
+// Until session 14 the pair split whenever |P - Q| > d (the overlap counts in that distance) and the
+// keeper followed the deeper of the two gaps: on the elastic 10 cm Voronoi case (seed 2) a cell
+// under the platen re-split and re-merged at every few re-detections, each time a contact appeared
+// with its whole overlap at once, and the fill gained more energy from it than the platen put in.
+TEST(ContactDetection, TwinPairStaysOneContactWhileItsOverlapSwingsAcrossD) {
+  const double d = 0.01;
+  Model m = empty_model(d);
+  const Index A = add_block(m, rect(0, 0, 1, 1, {{}, {0.5}, {}, {}}));
+  const Index B = add_block(m, rect(1, 0, 2, 1, {{}, {}, {}, {0.5}}));
+  DetectionReport r = detect_contacts(m, true);
+  ASSERT_EQ(r.contacts, 3);  // three matched pairs along x = 1
+  std::vector<Index> keepers(m.contacts.corner.begin(), m.contacts.corner.end());
+  std::sort(keepers.begin(), keepers.end());
+  // Each pair is kept by its smaller gid: A's gridpoints (added first).
+  for (Index k : keepers) EXPECT_EQ(m.gp.block[k], A);
+  // B pressed into A by 0.6 d, 0.95 d, 0.6 d, ... and slid along the joint by 0.4 d: the corners of
+  // each pair are 0.72 d, then 1.03 d apart, but slid apart by only 0.4 d.
+  double dx = 0;
+  for (int k = 0; k < 6; ++k) {
+    const double target = (k % 2 == 0 ? -0.6 : -0.95) * d;
+    translate(m, B, target - dx, k == 0 ? 0.4 * d : 0.0);
+    dx = target;
+    r = detect_contacts(m, false);
+    EXPECT_EQ(r.contacts, 3) << "detection " << k;
+    EXPECT_EQ(r.created, 0) << "detection " << k;
+    EXPECT_EQ(r.deleted, 0) << "detection " << k;
+    std::vector<Index> now(m.contacts.corner.begin(), m.contacts.corner.end());
+    std::sort(now.begin(), now.end());
+    EXPECT_EQ(now, keepers) << "detection " << k;
+    for (std::size_t i = 0; i < m.contacts.size(); ++i) EXPECT_LT(m.contacts.gap[i], -0.3 * d);
+  }
+  // Slid apart along the joint by more than d: two blocks no longer sharing the point, two contacts.
+  translate(m, B, 0, 1.0 * d);
+  r = detect_contacts(m, false);
+  EXPECT_GT(r.contacts, 3);
+}
+
 TEST(ContactDetection, ForceFollowsAChangedLengthGraduallyWithoutDrift) {
   // A (0.2 m wide, gridpoint in the middle of its bottom) pressed ov into B, unbonded: the corners carry
   // kn ov 0.05, the middle point kn ov 0.1. The middle gridpoint then moves 0.05 m along the face, so at
@@ -508,6 +547,28 @@ TEST(ContactDetection, LengthsAddUpToTheSharedEdgeMatchingAndNonMatching) {
     detect_contacts(m, true);
     EXPECT_NEAR(pair_length(m, A, B), 1.0, 1e-12);
     for (std::size_t i = 0; i < m.contacts.size(); ++i) EXPECT_NEAR(m.contacts.gap[i], 0.0, kGeomTol);
+  }
+}
+
+// A closed joint under load: its faces overlap by kn-overlaps of order d (soft cell joints under the
+// platen: 1.3 d). The lengths must still add up to the joint length once, at any overlap a contact
+// has: until session 14 the other face covered A's edge only within d of its line, so past d every
+// edge counted whole on both sides (the joint twice as stiff), and a joint swinging across d doubled
+// and halved its contacts' lengths with the vibration (docs/theory-contacts.md section 3).
+TEST(ContactDetection, LengthsAddUpToTheJointLengthWhenItsFacesOverlapByMoreThanD) {
+  const double d = 0.01;
+  for (double ov : {0.5, 0.95, 1.2, 2.0}) {
+    Model m = empty_model(d);
+    const Index A = add_block(m, rect(0, 0, 1, 1, {{}, {0.13, 0.4, 0.77}, {}, {}}));
+    const Index B = add_block(m, rect(1, 0, 2, 1, {{}, {}, {}, {1 - 0.77, 1 - 0.4, 1 - 0.13}}));
+    detect_contacts(m, true);
+    translate(m, B, -ov * d, 0);
+    detect_contacts(m, false);
+    double target = 0;
+    for (std::size_t i = 0; i < m.contacts.size(); ++i)
+      if (m.contacts.block_a[i] == A || m.contacts.block_a[i] == B) target += m.contacts.length_target[i];
+    EXPECT_NEAR(target, 1.0, 1e-12) << "overlap " << ov << " d";
+    EXPECT_EQ(m.contacts.size(), 5u) << "overlap " << ov << " d";
   }
 }
 
