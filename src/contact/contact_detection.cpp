@@ -324,9 +324,18 @@ DetectionReport detect_contacts_with_cell(Model& m, bool initial, double cell_si
   // - The pair stays one contact while P and Q have not slid apart along the joint by more than d: the
   //   separation along their shared edge. (|P - Q| also counts the overlap, which at soft joints under
   //   load reaches d; the contact normals are no guide, a corner-corner normal turns with the overlap.)
-  // - The keeper is the smaller corner gid. Both measure the same overlap (both corners rounded, the
-  //   gap from the arcs: 0 for a matched pair at rest); if the keeper changes (its candidate is not
-  //   found), the new one takes over its twin's history.
+  // - The keeper is the one rounded at rest if only one is (a flat or reflex vertex facing a rounded
+  //   corner stays apart, the end of an interface), otherwise the smaller corner gid (two rounded
+  //   corners, each measured from its arc, both have gap 0 at rest). If the keeper's candidate is not
+  //   found, the other takes over its twin's history.
+  // Whether the vertex at ring position p is rounded in the reference geometry (the rule of
+  // contact_geometry.cpp, kFlatTurn): a property of the mesh, the same on every rank and at every step.
+  auto rounded_at_rest = [&](Index p) {
+    const Index g0 = bl.ring_gp[ring.prev(m, p)], g = bl.ring_gp[p], g1 = bl.ring_gp[ring.next(m, p)];
+    const double ax = m.gp.x0[g] - m.gp.x0[g0], ay = m.gp.y0[g] - m.gp.y0[g0];
+    const double bx = m.gp.x0[g1] - m.gp.x0[g], by = m.gp.y0[g1] - m.gp.y0[g];
+    return std::atan2(ax * by - ay * bx, ax * bx + ay * by) > contact::kFlatTurn;
+  };
   std::vector<GlobalId> twin_of(found.size(), -1);
   std::vector<char> absorbed(found.size(), 0);
   const double coincide = 1e-3 * d + tol;
@@ -353,7 +362,10 @@ DetectionReport detect_contacts_with_cell(Model& m, bool initial, double cell_si
         break;
       }
       if (slid > d) continue;
-      const bool keep_i = f.key_corner < found[j].key_corner;
+      // A corner rounded at rest touches the other's flat part; the other, a flat or reflex vertex
+      // measured as a point, lies d' tan(theta/4) off the rounded corner's arc and would never close.
+      const bool ri = rounded_at_rest(f.ka), rj = rounded_at_rest(found[j].ka);
+      const bool keep_i = ri != rj ? ri : f.key_corner < found[j].key_corner;
       const std::size_t keep = keep_i ? i : static_cast<std::size_t>(j), drop = keep_i ? static_cast<std::size_t>(j) : i;
       absorbed[drop] = 1;
       length[keep] += length[drop];

@@ -256,7 +256,7 @@ TEST(Prestwood, DensityScalingKeepsTheCoarsePeakLoad) {
 // contacts.md section 3) corners that were apart at a detection sank into the faces with no force and
 // met the whole overlap in one step, which put spikes on the load (on this case a largest sample 1.18x
 // the 1-mm-mean peak; on the 30 cm cells at 1 mm/s 2990 kN against a 240 kN curve).
-// Reference: this file's own run (serial, Release, GCC 12) on the session-8 engine, whose contact
+// Former reference: this file's own run (serial, Release, GCC 12) on the session-8 engine, whose contact
 // reactions act on the line of action (no corner-corner couple, docs/theory-contacts.md section 2),
 // to 30 mm of travel: smoothed peak 272.1 kN at 18.6 mm, 1-mm-mean peak 271.9 kN, largest load sample
 // past 0.1 mm of travel 276.6 kN (1.02x), last millimetre 238.4 kN (-12 %), hinges at the end
@@ -266,6 +266,15 @@ TEST(Prestwood, DensityScalingKeepsTheCoarsePeakLoad) {
 // corners measured from their points, whose gap jumped by up to 0.6 d where a corner passed from B's
 // flat part to B's rounded corner (docs/validation.md section 5); with only 25 cells of 50 cm the
 // fill of this variant is the most sensitive to the corner geometry.
+// Session 14 engine (twin pairs and the length cover no longer follow the vibration of a deeply closed
+// joint, docs/theory-contacts.md sections 3 and 6), the reference of both Voronoi tests: smoothed
+// peak 266.1 kN at 15.5 mm, 1-mm-mean peak 265.3 kN (-2.4 % on the session-8 engine's 271.9 kN),
+// largest sample past 0.1 mm 286.3 kN (1.08x), hinges at the end 6 e, 19 i, 28 e, 38 i, 804 900 steps.
+// Its joints (kn = 20 MPa / 0.5 m) close by up to 1.9 d: until session 14 a joint closed by more
+// than d counted its length twice, which held its overlap under 1 d and made the fill stiffer.
+constexpr double kVoronoiReferencePeakKN = 266.1;
+constexpr double kVoronoiReferenceMeanPeakKN = 265.3;
+
 TEST(Prestwood, VoronoiFillCollapseWithoutImpulses) {
   const std::filesystem::path dir = fresh_run_dir("regression-prestwood-voronoi");
   RegressionRun r;
@@ -276,9 +285,9 @@ TEST(Prestwood, VoronoiFillCollapseWithoutImpulses) {
   const std::size_t first = r.first;
   // Bands as for the block case above (deterministic run; the bands absorb compiler round-off through
   // the contact chatter): 5 % on the smoothed peak, 3 % on the 1-mm mean.
-  EXPECT_NEAR(json_number(json, "peak_load_kN"), 272.1, 0.05 * 272.1);
+  EXPECT_NEAR(json_number(json, "peak_load_kN"), kVoronoiReferencePeakKN, 0.05 * kVoronoiReferencePeakKN);
   const double mean_peak = smoothed_peak_kN(load, uy, first, 1e-3);
-  EXPECT_NEAR(mean_peak, 271.9, 0.03 * 271.9);
+  EXPECT_NEAR(mean_peak, kVoronoiReferenceMeanPeakKN, 0.03 * kVoronoiReferenceMeanPeakKN);
   // No impulses: past the first 0.1 mm of travel (the start-up transient of the prescribed velocity),
   // no load sample above 1.15x the 1-mm-mean peak (measured 1.02; 1.18 with the lone-corner defect, 1.27
   // with arc-measured corners whose lengths jumped at re-detections, 1.13 with the corner-corner couple).
@@ -323,8 +332,10 @@ TEST(Prestwood, VoronoiFillDensityScaledTo27usKeepsThePeakWithoutImpulses) {
   const std::vector<double>&load = r.load, &uy = r.uy;
   const std::size_t first = r.first;
   const double mean_peak = smoothed_peak_kN(load, uy, first, 1e-3);
-  EXPECT_NEAR(mean_peak, 271.9, 0.02 * 271.9);  // the real-mass run's 1-mm-mean peak (test above)
+  // The real-mass run's 1-mm-mean peak (test above); session 14: 263.5 kN, -0.7 % on it, 463 580 steps,
+  // largest sample 1.06x (session-8 engine: 268.7 kN, -1.2 %).
+  EXPECT_NEAR(mean_peak, kVoronoiReferenceMeanPeakKN, 0.02 * kVoronoiReferenceMeanPeakKN);
   const double largest = largest_load_past_kN(load, uy, first, 1e-4);
   EXPECT_LE(largest, 1.15 * mean_peak) << "a load impulse of " << largest << " kN on a " << mean_peak << " kN curve";
-  EXPECT_LT(json_number(r.json, "steps"), 0.7 * 823130) << "scaling to 1.8x the real step must save steps";
+  EXPECT_LT(json_number(r.json, "steps"), 0.7 * 804900) << "scaling to 1.8x the real step must save steps";
 }
