@@ -319,8 +319,8 @@ DetectionReport detect_contacts_with_cell(Model& m, bool initial, double cell_si
   // reference and current geometry (the same on every rank, docs/parallel.md), and neither decision
   // follows a quantity that swings with vibration (session 14, docs/theory-contacts.md section 3):
   // each change of the choice changes the force at once, and when the choice followed the deeper gap
-  // and the distance |P - Q| the changes only ever raised it, a pump that kept elastic Voronoi fills
-  // vibrating under the platen.
+  // and the distance |P - Q| the changes created energy on balance, a pump that kept elastic Voronoi
+  // fills vibrating under the platen.
   // - The pair stays one contact while P and Q have not slid apart along the joint by more than d: the
   //   separation along their shared edge. (|P - Q| also counts the overlap, which at soft joints under
   //   load reaches d; the contact normals are no guide, a corner-corner normal turns with the overlap.)
@@ -328,6 +328,7 @@ DetectionReport detect_contacts_with_cell(Model& m, bool initial, double cell_si
   //   corner stays apart, the end of an interface), otherwise the smaller corner gid (two rounded
   //   corners, each measured from its arc, both have gap 0 at rest). If the keeper's candidate is not
   //   found, the other takes over its twin's history.
+
   // Whether the vertex at ring position p is rounded in the reference geometry (the rule of
   // contact_geometry.cpp, kFlatTurn): a property of the mesh, the same on every rank and at every step.
   auto rounded_at_rest = [&](Index p) {
