@@ -431,7 +431,8 @@ TEST(ContactDetection, TwinPairStaysOneContactWhileItsOverlapSwingsAcrossD) {
   ASSERT_EQ(r.contacts, 3);  // three matched pairs along x = 1
   std::vector<Index> keepers(m.contacts.corner.begin(), m.contacts.corner.end());
   std::sort(keepers.begin(), keepers.end());
-  // Each pair is kept by its smaller gid: A's gridpoints (added first).
+  // Each pair is kept by its smaller gid, A's gridpoints (added first): the two corners of a pair are both
+  // rounded (the 90 deg corners) or both flat (the midpoints), so the rounded-at-rest rule does not decide.
   for (Index k : keepers) EXPECT_EQ(m.gp.block[k], A);
   // B pressed into A by 0.6 d, 0.95 d, 0.6 d, ... and slid along the joint by 0.4 d: the corners of
   // each pair are 0.72 d, then 1.03 d apart, but slid apart by only 0.4 d.
@@ -453,6 +454,36 @@ TEST(ContactDetection, TwinPairStaysOneContactWhileItsOverlapSwingsAcrossD) {
   translate(m, B, 0, 1.0 * d);
   r = detect_contacts(m, false);
   EXPECT_GT(r.contacts, 3);
+}
+
+// The keeper of a twin pair where a rounded corner meets a flat vertex (a block standing on a bigger
+// one whose top edge has gridpoints under its corners): the rounded corner touches the flat edge, the
+// flat vertex is a point d' tan(45 deg / 2) off the corner's arc. The keeper must be the rounded corner
+// even where the flat vertex has the smaller gid: kept by gid alone, the pair stayed apart and unbonded
+// (all four Prestwood regression ctests failed, the fill's extrados gridpoints against the voussoirs).
+TEST(ContactDetection, TwinKeeperIsTheCornerRoundedAtRest) {
+  const double d = 0.01;
+  Model m = empty_model(d);
+  const Index B = add_block(m, rect(-1, 0, 2, 1, {{}, {}, {1.0 / 3, 2.0 / 3}, {}}));  // top: (1,1), (0,1) flat
+  const Index A = add_block(m, rect(0, 1, 1, 1.5));
+  detect_contacts(m, true);
+  for (const double x : {0.0, 1.0}) {
+    Index found = -1;
+    for (std::size_t i = 0; i < m.contacts.size(); ++i) {
+      const Index g = m.contacts.corner[i];
+      if (std::abs(m.gp.x[g] - x) < 1e-12 && std::abs(m.gp.y[g] - 1.0) < 1e-12) {
+        EXPECT_EQ(found, -1) << "two contacts at the pair at x = " << x;
+        found = static_cast<Index>(i);
+      }
+    }
+    ASSERT_GE(found, 0) << "x = " << x;
+    EXPECT_EQ(m.contacts.block_a[found], A) << "x = " << x;  // A's rounded corner, not B's flat vertex
+    EXPECT_NEAR(m.contacts.gap[found], 0.0, kGeomTol);
+    EXPECT_EQ(m.contacts.failed[found], 0) << "bonded: it touches at rest";
+    EXPECT_GE(m.contacts.twin[found], 0);
+    EXPECT_LT(m.contacts.twin[found], m.gp.gid[m.blocks.ring_gp[m.blocks.ring_offset[A]]]);  // the flat one has the smaller gid
+  }
+  (void)B;
 }
 
 TEST(ContactDetection, ForceFollowsAChangedLengthGraduallyWithoutDrift) {
