@@ -72,6 +72,9 @@ class ExactSum {
   // branches mispredicted half the time). The same result as observe and add term by term.
   void observe_and_add(int q, std::span<const double> terms);
   void finish(Communicator& comm, std::span<double> out);  // collective
+  // finish, with the integers `with` (at most kMaxWith) summed over ranks in the same collective.
+  static constexpr int kMaxWith = 16;
+  void finish(Communicator& comm, std::span<double> out, std::span<std::int64_t> with);
  private:
   // std::llround without the library call: truncate, then step away from zero when the (exact)
   // fractional part is at least one half, as 0/1 flags so that no branch depends on the data. Out of

@@ -14,6 +14,12 @@ struct ContactLawState {
   std::uint8_t state = 0;   // ContactState bits
   std::uint8_t failed = 0;  // 1 once strengths are residual
   double dilation = 0;      // accumulated dilatant normal displacement |dus_plastic| tan(psi), m
+  // Outputs of one update, J/m: the work the contact's forces absorbed over the step by the trapezoidal
+  // rule minus the change of its spring energy (docs/theory.md, "Energy"), split by cause: `dissipated`
+  // when it slips (friction work), `released` when its forces drop to zero (an opening, a broken bond:
+  // the energy it held, and the rule's error at the jump). Exactly 0 in elastic steps.
+  double dissipated = 0;
+  double released = 0;
 };
 
 // One update. `overlap` = gap_ref - gap (m, positive = closing beyond the stress-free gap);

@@ -7,6 +7,7 @@
 #include <vector>
 
 #include "archdem/case.hpp"
+#include "archdem/energy.hpp"
 #include "archdem/model.hpp"
 
 namespace archdem {
@@ -40,7 +41,10 @@ void zone_stress_and_forces(Model& m, double dt, std::span<double> fmag, ZoneFor
 // change reaches the corner quasi-statically, and it is short against the thousands of steps between
 // re-detections of a quasi-static stage. docs/theory-contacts.md section 3.
 inline constexpr double kContactLengthRelaxationSteps = 100.0;
-void contact_forces(Model& m, double dt, std::span<double> fmag);
+// `dissipated`, `released` (empty, or one entry per contact): each contact's coulomb_slip outputs of
+// this step (ContactLawState, J/m) are added to them (the energy budget's per-contact sums).
+void contact_forces(Model& m, double dt, std::span<double> fmag, std::span<double> dissipated = {},
+                    std::span<double> released = {});
 
 // Gravity and applied loads (body forces use the real, unscaled mass `gravity_mass`).
 void body_forces(Model& m, std::span<const double> gravity_mass, std::span<double> fmag);
@@ -77,7 +81,8 @@ struct MotionStats {
 
 // Central-difference update (eqs 9-11) with mass-proportional damping alpha (eq 7), or local damping
 // when local_alpha > 0, prescribed velocities on fixed dofs, reactions on fixed dofs.
+// With `work` set, each gridpoint's work of the step is added to work->acc (energy.hpp, StepWork).
 MotionStats integrate(Model& m, std::span<const double> inertial_mass, double dt, double alpha,
-                      double local_alpha);
+                      double local_alpha, const StepWork* work = nullptr);
 
 }  // namespace archdem

@@ -9,6 +9,7 @@
 
 #include "archdem/case.hpp"
 #include "archdem/communicator.hpp"
+#include "archdem/energy.hpp"
 #include "archdem/kernels.hpp"
 
 namespace archdem {
@@ -66,6 +67,10 @@ struct SolverState {
   std::vector<double> gravity_mass, inertial_mass;  // per gridpoint
   std::vector<double> uacc;                                            // per block
   std::vector<History> histories;
+  // The energy budget (Solver::energy_total): [scale exponent, first step counted (-1: a term went out
+  // of range, the budget is unknown), then per channel the high and the low word of its fixed-point
+  // total]. Empty: not known (an older checkpoint).
+  std::vector<std::int64_t> energy;
 };
 
 class Solver {
@@ -94,6 +99,20 @@ class Solver {
   // from Rayleigh's quotient of the self-weight deflection; 0 until then (docs/theory.md, "Damping").
   double alpha_cap() const { return alpha_cap_; }
   double kinetic_energy() const { return ke_; }
+  // The energy budget (docs/theory.md, "Energy"), J/m per unit width: the total of a channel since
+  // energy_from_step(), summed over ranks at the last ratio check or history record (collective
+  // flush_energy() brings it up to date). Stored energies are in the histories (energy_store_name).
+  // NaN once a term went beyond the fixed-point range (energy_from_step() is then -1).
+  double energy_total(int channel) const;
+  std::int64_t energy_from_step() const { return energy_.empty() ? step_ : energy_[1]; }
+  void flush_energy();  // collective
+  // The budget at the last history record, by name (J/m): the channels, the stored energies, and
+  // zone_dissipated (zone work - zone strain energy: plastic work), contact_generated (contact strain
+  // energy + slip + release - contact work: what the contact model created, by re-detections and
+  // length changes, or lost at contacts that closed between two steps; 0 for a conservative model) and balance_error (supplied - absorbed - kinetic; round-off).
+  // Meaningful as a balance when energy_from_step() is 0 (a run restarted from a checkpoint written
+  // before the budget existed counts from the restart, its stored energies from the start).
+  std::vector<std::pair<std::string, double>> energy_budget() const;
   const std::vector<History>& histories() const { return histories_; }
   const std::array<double, kPhaseCount>& phase_seconds() const { return phase_s_; }
   std::int64_t remaps() const { return remaps_; }
@@ -129,6 +148,7 @@ class Solver {
   double sample_load(const StageSpec& s);
   void update_timestep();
   void record_histories();
+  void record_energy_histories();  // collective, called by record_histories
   // Instability guard: `worst` is the maximum over ranks of instability_measure (end-of-step max).
   double instability_measure(double max_move, Index gp) const;
   void check_motion(double max_move, Index gp, double worst);
@@ -168,6 +188,20 @@ class Solver {
   double fmax_ = 0;
   std::int64_t damping_resums_ = 0;
   ExactSum measure_sums_{3};  // typical force, count, kinetic energy
+  // The energy budget: the interval's per-gridpoint and per-contact sums (flushed into the integer
+  // partials at every ratio check, history record and re-detection: the same steps on any partition and
+  // across restarts), the step's zone forces; energy_ as in SolverState::energy.
+  GridpointWork work_;
+  std::vector<double> contact_slip_, contact_release_;
+  EnergyPartials energy_partial_;
+  std::vector<std::int64_t> energy_;
+  double energy_scale_ = 0;  // 2^energy_[0]: fixed-point units per J/m
+  std::vector<double> fz_x_, fz_y_;
+  void start_energy_budget();  // collective: the scale from the model, totals zero from this step
+  static constexpr int kEnergyWords = kEnergyChannels + 1;  // the channels and the out-of-range count
+  void energy_local(std::int64_t* words);       // this rank's integers of the interval
+  void energy_apply(const std::int64_t* words);  // their sums over ranks into the totals
+  std::span<const std::uint8_t> owned_span() const { return owned_mask_; }
 };
 
 }  // namespace archdem

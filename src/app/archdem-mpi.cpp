@@ -497,6 +497,8 @@ int main(int argc, char** argv) {
     }
     sum.rebuilds = d.rebuilds();
     sum.damping_resums = s.damping_resums();
+    sum.energy = s.energy_budget();
+    sum.energy_from_step = s.energy_from_step();
     for (int p = 0; p < kPhaseCount; ++p) sum.phase_seconds.emplace_back(phase_name(p), s.phase_seconds()[p]);
     if (comm.size() > 1) {
       // Each rank's work and timers, to see the load balance (a rank that waits shows it in

@@ -117,6 +117,7 @@ void write_checkpoint(const Checkpoint& ck, const std::string& path) {
     put(h, "/solver/gravity_mass", s.gravity_mass);
     put(h, "/solver/inertial_mass", s.inertial_mass);
     put(h, "/solver/uacc", s.uacc);
+    put(h, "/solver/energy", s.energy);
     std::vector<std::string> names;
     for (std::size_t k = 0; k < s.histories.size(); ++k) {
       names.push_back(s.histories[k].name);
@@ -190,6 +191,9 @@ Checkpoint read_checkpoint(const std::string& path) {
   s.gravity_mass = get<double>(h, "/solver/gravity_mass", ngp, path);
   s.inertial_mass = get<double>(h, "/solver/inertial_mass", ngp, path);
   s.uacc = get<double>(h, "/solver/uacc", ck.blocks, path);
+  // Absent in checkpoints written before the energy budget: the budget then starts at the restart.
+  if (H5Lexists(h, "/solver/energy", H5P_DEFAULT) > 0)
+    s.energy = get<std::int64_t>(h, "/solver/energy", length(h, "/solver/energy", path), path);
   const auto hn = get<std::uint8_t>(h, "/histories/names", length(h, "/histories/names", path), path);
   const auto names = split(std::string(hn.begin(), hn.end()));
   if (names.size() != nh) throw InputError("checkpoint '" + path + "': history names do not match");

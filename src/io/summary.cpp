@@ -84,6 +84,9 @@ std::string summary_json(const RunSummary& s) {
   o << "  \"max_overlap_at_peak_over_rounding\": " << optional_number(s.max_overlap_at_peak_over_rounding) << ",\n";
   o << "  \"rebuilds\": " << s.rebuilds << ",\n";
   o << "  \"damping_resums\": " << s.damping_resums << ",\n";
+  o << "  \"energy_J_per_m\": {\"from_step\": " << s.energy_from_step;
+  for (const auto& [name, value] : s.energy) o << ", " << quoted(name) << ": " << number(value);
+  o << "},\n";
   o << "  \"partition\": {\"edge_cut\": " << s.edge_cut << ", \"load_imbalance\": " << number(s.imbalance) << "},\n";
   o << "  \"phase_seconds\": {";
   for (std::size_t k = 0; k < s.phase_seconds.size(); ++k)

@@ -53,6 +53,10 @@ struct RunSummary {
   std::optional<double> max_overlap_at_peak_over_rounding;  // the same up to the peak (loading runs)
   std::int64_t max_overlap_step = -1;
   std::int64_t damping_resums = 0;  // Solver::damping_resums
+  // The energy budget at the end of the run, J/m per unit width (docs/theory.md, "Energy"): name
+  // (the history's without "energy_") and value, counted from step energy_from_step.
+  std::vector<std::pair<std::string, double>> energy;
+  std::int64_t energy_from_step = 0;
   double imbalance = 1;
   std::vector<std::pair<std::string, double>> phase_seconds;  // rank 0's timers
   // Per rank, in rank order (the load balance of a parallel run): the zones and contacts each rank

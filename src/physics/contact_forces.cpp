@@ -9,11 +9,13 @@
 
 namespace archdem {
 
-void contact_forces(Model& m, double dt, std::span<double> fmag) {
+void contact_forces(Model& m, double dt, std::span<double> fmag, std::span<double> dissipated,
+                    std::span<double> released) {
   Contacts& c = m.contacts;
   Gridpoints& p = m.gp;
   const bool with_mag = !fmag.empty();
   const std::size_t nc = c.size();
+  const bool with_dissipation = !dissipated.empty() && released.size() == dissipated.size();
   // tan(phi), tan(phi_res), tan(psi) once per joint material; the table only grows (no allocation in
   // the steady state).
   static thread_local std::vector<JointLawConstants> law;
@@ -39,6 +41,10 @@ void contact_forces(Model& m, double dt, std::span<double> fmag) {
     coulomb_slip(m.joint_materials[c.joint[i]], law[c.joint[i]], length, c.gap_ref[i] - c.gap[i], dus, s);
     c.fn[i] = s.fn; c.fs[i] = s.fs; c.us[i] = s.us; c.state[i] = s.state; c.failed[i] = s.failed;
     c.dilation[i] = s.dilation;
+    if (with_dissipation) {
+      dissipated[i] += s.dissipated;
+      released[i] += s.released;
+    }
     // Force on block A (compression pushes A away from B along n).
     const double fx = s.fn * nx + s.fs * tx;
     const double fy = s.fn * ny + s.fs * ty;

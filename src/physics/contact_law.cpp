@@ -32,12 +32,26 @@ void coulomb_slip(const JointMaterial& j, double length, double overlap, double 
 void coulomb_slip(const JointMaterial& j, const JointLawConstants& k, double length, double overlap, double dus,
                   ContactLawState& s) {
   s.us += dus;
+  s.dissipated = 0.0;
+  s.released = 0.0;
+  // Energy a contact whose forces drop to zero this step (it opens, or its bond breaks) dissipates: the
+  // work its springs absorb over the step by the trapezoidal rule (the mean of the old force and zero
+  // over the step's displacement) plus the energy they held. For the total-form normal spring that is
+  // fn_old (overlap_new + dilation) / 2 (the old overlap cancels), for the shear spring
+  // fs_old^2 / 2 ks L - fs_old dus / 2. Elastic steps dissipate nothing under that rule, exactly.
+  auto released = [&](double fn_trial) {
+    const double ks_l = j.ks * length, kn_l = j.kn * length;
+    double e = kn_l > 0 ? 0.5 * s.fn * fn_trial / kn_l : 0.0;
+    if (ks_l > 0) e += 0.5 * s.fs * s.fs / ks_l - 0.5 * s.fs * dus;
+    return e;
+  };
   // Normal: total form, so the normal force follows the geometry exactly (no drift). Dilation from
   // earlier slip adds to the closure the joint has to accommodate.
   double fn = j.kn * (overlap + s.dilation) * length;
   const double ft = s.failed ? j.tension_res : j.tension;
   if (!s.failed && fn < -ft * length) {
     // Tension beyond the bond strength: the bond breaks, the gap opens.
+    s.released = released(fn);
     s.fn = 0.0;
     s.fs = 0.0;
     s.failed = 1;
@@ -47,6 +61,7 @@ void coulomb_slip(const JointMaterial& j, const JointLawConstants& k, double len
   // A broken (or never bonded, ft = 0) contact transmits no tension beyond its residual strength:
   // with f_t,res = 0 any separation carries nothing.
   if ((s.failed || ft == 0.0) && (ft == 0.0 ? fn <= 0.0 : fn < -ft * length)) {
+    if (s.fn != 0.0 || s.fs != 0.0) s.released = released(fn);
     s.fn = 0.0;
     s.fs = 0.0;
     s.state = static_cast<std::uint8_t>((s.state | kContactOpen) & ~kContactSlipNow);
@@ -63,6 +78,9 @@ void coulomb_slip(const JointMaterial& j, const JointLawConstants& k, double len
   if (std::abs(fs) > fs_max) {
     const double excess = std::abs(fs) - fs_max;  // plastic part of the trial force
     fs = std::copysign(fs_max, fs);
+    // Work the shear force absorbed over dus (trapezoidal: the mean of the old and new force, the rule
+    // under which an elastic step stores exactly what it absorbs) minus the change of stored energy.
+    if (ks_l > 0) s.dissipated = -0.5 * (s.fs + fs) * dus - 0.5 * (fs * fs - s.fs * s.fs) / ks_l;
     s.state = static_cast<std::uint8_t>(s.state | kContactSlipNow | kContactSlipPast);
     s.failed = 1;  // strengths are residual from the next step on
     if (j.dilation_deg != 0.0 && ks_l > 0.0) {

@@ -1,3 +1,4 @@
+#include <algorithm>
 #include <cmath>
 #include <stdexcept>
 
@@ -73,6 +74,18 @@ void ExactSum::observe_and_add(int q, std::span<const double> terms) {
   }
   amax_[q] = amax;
   acc_[q] = acc;
+}
+
+void ExactSum::finish(Communicator& comm, std::span<double> out, std::span<std::int64_t> with) {
+  if (with.size() > static_cast<std::size_t>(kMaxWith)) throw std::invalid_argument("ExactSum::finish: too many integers");
+  std::int64_t buf[kMax + kMaxWith];
+  std::copy(acc_, acc_ + n_, buf);
+  std::copy(with.begin(), with.end(), buf + n_);
+  comm.sum(std::span<std::int64_t>(buf, n_ + with.size()));
+  std::copy(buf, buf + n_, acc_);
+  std::copy(buf + n_, buf + n_ + with.size(), with.begin());
+  for (int q = 0; q < n_; ++q)
+    out[q] = scale_[q] > 0 ? static_cast<double>(acc_[q]) / scale_[q] : (std::isfinite(amax_[q]) ? 0.0 : NAN);
 }
 
 void ExactSum::finish(Communicator& comm, std::span<double> out) {

@@ -72,6 +72,20 @@ Solver::Solver(CaseSpec& c, Communicator& comm, SolverHooks hooks, const SolverS
   uacc_ = st.uacc;
   for_each_state_field(*this, st, [](auto& member, const auto& saved) { member = saved; });
   if (hooks_.after_detect) hooks_.after_detect(m_);
+  if (energy_.size() == 2 + 2 * kEnergyChannels) {
+    energy_scale_ = std::ldexp(1.0, static_cast<int>(energy_[0]));
+  } else {
+    start_energy_budget();  // an older checkpoint: the budget counts from here (energy_from_step)
+  }
+  // The histories of an older checkpoint lack the energy ones: NaN for the records before.
+  const std::size_t records = histories_.empty() ? 0 : histories_[0].values.size();
+  auto ensure = [&](const char* name) {
+    for (const History& h : histories_)
+      if (h.name == name) return;
+    histories_.push_back({name, std::vector<double>(records, std::numeric_limits<double>::quiet_NaN())});
+  };
+  for (int k = 0; k < kEnergyChannels; ++k) ensure(energy_channel_name(k));
+  for (int k = 0; k < kEnergyStores; ++k) ensure(energy_store_name(k));
 }
 
 SolverState Solver::state() const {
@@ -106,6 +120,7 @@ void Solver::for_each_state_field(Self& sv, State& st, F&& f) {
   f(sv.alpha_cap_, st.alpha_cap);
   f(sv.travel_, st.travel);
   f(sv.histories_, st.histories);
+  f(sv.energy_, st.energy);
 }
 
 void Solver::initialise() {
@@ -124,10 +139,103 @@ void Solver::initialise() {
   // overshoot its static response by up to 2x while alpha climbs, and crack joints that the static
   // state does not crack. The servo brings alpha down to its level within a few hundred steps.
   alpha_ = kAutoDampingStart / dt_;
+  start_energy_budget();
   histories_.clear();
   histories_.push_back({"step", {}});
   histories_.push_back({"time", {}});
   for (const auto& h : c_.histories) histories_.push_back({h.name, {}});
+  for (int k = 0; k < kEnergyChannels; ++k) histories_.push_back({energy_channel_name(k), {}});
+  for (int k = 0; k < kEnergyStores; ++k) histories_.push_back({energy_store_name(k), {}});
+}
+
+// The fixed-point scale of the energy budget: a power of two that puts E_ref, a generous bound of the
+// energies of a step (the largest nodal weight or load times the gridpoint count times the model's
+// diagonal, or, without loads, 1e-6 of the largest zone's E x area per gridpoint, the energy of a 0.1 %
+// strain), at 2^60 units. Then a gridpoint's work in one step is resolved to 2^-60 E_ref. Resolution
+// matters because the terms of a run coming to rest shrink below any grid, and rounding drops them
+// with a bias (the damping's are all positive): at 2^-52 E_ref the elastic column's budget closed to
+// 6e-9 of the work, at 2^-60 to 4e-13. A rank's integer partial of one ratio-check interval can hold
+// 2 E_ref (beyond, or for a single term beyond 2^61 units, flush_energy marks the budget unknown), the
+// totals any amount (two words).
+// Global maxima and integer counts: the same scale on every rank and for every partition.
+void Solver::start_energy_budget() {
+  const Gridpoints& p = m_.gp;
+  const double g = std::hypot(m_.gravity_x, m_.gravity_y);
+  const double inf = std::numeric_limits<double>::infinity();
+  double mx[6] = {0.0, 0.0, -inf, -inf, -inf, -inf};  // weight or load, E x area, x, -x, y, -y
+  std::int64_t count = 0;
+  for (std::size_t i = 0; i < p.size(); ++i) {
+    if (!owned(i)) continue;
+    ++count;
+    mx[0] = std::max(mx[0], gravity_mass_[i] * g + std::abs(p.fx_load[i]) + std::abs(p.fy_load[i]));
+    mx[2] = std::max(mx[2], p.x[i]);
+    mx[3] = std::max(mx[3], -p.x[i]);
+    mx[4] = std::max(mx[4], p.y[i]);
+    mx[5] = std::max(mx[5], -p.y[i]);
+  }
+  for (std::size_t e = 0; e < m_.zones.size(); ++e)
+    mx[1] = std::max(mx[1], m_.zone_materials[m_.zones.material[e]].young * std::abs(m_.zones.area0[e]));
+  comm_.max(std::span<double>(mx, 6));
+  comm_.sum(std::span<std::int64_t>(&count, 1));
+  const double diag = count > 0 ? std::hypot(mx[2] + mx[3], mx[4] + mx[5]) : 0.0;
+  const double n = static_cast<double>(std::max<std::int64_t>(count, 1));
+  double e_ref = std::max(mx[0] * n * diag, 1e-6 * mx[1] * n);
+  if (!(e_ref > 0) || !std::isfinite(e_ref)) e_ref = 1.0;
+  const std::int64_t exponent = 60 - std::ilogb(e_ref);
+  energy_.assign(2 + 2 * kEnergyChannels, 0);
+  energy_[0] = exponent;
+  energy_[1] = step_;
+  energy_scale_ = std::ldexp(1.0, static_cast<int>(exponent));
+  energy_partial_ = {};
+}
+
+// Totals as high and low words: total = hi 2^40 + lo, |lo| < 2^40 after each flush, so neither word can
+// overflow in any run.
+namespace {
+constexpr int kEnergyLowBits = 40;
+}
+
+void Solver::flush_energy() {
+  std::int64_t v[kEnergyWords];
+  energy_local(v);
+  comm_.sum(std::span<std::int64_t>(v, kEnergyWords));
+  energy_apply(v);
+}
+
+// This rank's integers of the interval (the channels, then the out-of-range count); sums reset.
+void Solver::energy_local(std::int64_t* v) {
+  flush_gridpoint_work(work_, owned_span(), energy_scale_, energy_partial_);
+  flush_contact_work(m_.contacts, contact_slip_, contact_release_, owned_span(), energy_scale_, energy_partial_);
+  for (int k = 0; k < kEnergyChannels; ++k) v[k] = energy_partial_.v[k];
+  v[kEnergyChannels] = energy_partial_.out_of_range;
+  energy_partial_ = {};
+}
+
+// The interval's integers summed over ranks into the totals.
+void Solver::energy_apply(const std::int64_t* v) {
+  // A term or an interval beyond the fixed-point range is not physics (a diverging run, which the
+  // instability check reports): the budget is marked unknown (energy_[1] = -1, totals NaN) for good.
+  bool overflow = v[kEnergyChannels] != 0;
+  for (int k = 0; k < kEnergyChannels; ++k)
+    overflow = overflow || v[k] > (std::int64_t{1} << 61) || v[k] < -(std::int64_t{1} << 61);
+  if (overflow) energy_[1] = -1;
+  if (energy_[1] < 0) return;
+  for (int k = 0; k < kEnergyChannels; ++k) {
+    std::int64_t& hi = energy_[2 + k];
+    std::int64_t& lo = energy_[2 + kEnergyChannels + k];
+    lo += v[k];
+    const std::int64_t carry = lo >> kEnergyLowBits;  // floor division by 2^40
+    hi += carry;
+    lo -= carry * (std::int64_t{1} << kEnergyLowBits);
+  }
+}
+
+double Solver::energy_total(int channel) const {
+  if (energy_.size() != 2 + 2 * kEnergyChannels) return 0.0;
+  if (energy_[1] < 0) return std::numeric_limits<double>::quiet_NaN();  // out of range: unknown
+  const int e = static_cast<int>(energy_[0]);
+  return std::ldexp(static_cast<double>(energy_[2 + channel]), kEnergyLowBits - e) +
+         std::ldexp(static_cast<double>(energy_[2 + kEnergyChannels + channel]), -e);
 }
 
 // Work arrays that follow the gridpoints and blocks of the (local) model; gravity_mass_ is set by the
@@ -166,6 +274,8 @@ void Solver::size_gridpoint_arrays() {
 
 void Solver::update_timestep() {
   const std::size_t n = m_.gp.size();
+  // The kinetic energy a change of inertial masses gives (density scaling, at re-detections).
+  const std::vector<double> old_mass = inertial_mass_;
   stiffness_.assign(n, 0.0);
   nodal_stiffness_zones(m_, stiffness_);
   nodal_stiffness_contacts(m_, stiffness_);
@@ -181,6 +291,8 @@ void Solver::update_timestep() {
     for (std::size_t i = 0; i < n; ++i)
       inertial_mass_[i] = std::max(gravity_mass_[i], stiffness_[i] * std::pow(target / (2.0 * f), 2));
   }
+  if (energy_scale_ > 0 && old_mass.size() == n)
+    accumulate_mass_change(m_.gp, old_mass, inertial_mass_, owned_span(), energy_scale_, energy_partial_);
   double dt = stable_timestep(inertial_mass_, stiffness_, f);
   comm_.min(std::span<double>(&dt, 1));
   if (!(dt > 0) || !std::isfinite(dt)) throw InputError("no stable time step: model has no stiffness");
@@ -230,11 +342,16 @@ void Solver::step(bool measure) {
   {
     PhaseTimer t{phase_s_[kPhaseZones]};
     zone_stress_and_forces(m_, dt_, fmag, c_.params.zone_formulation, zone_scratch_);
+    fz_x_.assign(p.fx.begin(), p.fx.end());  // the zones' share, for the energy budget
+    fz_y_.assign(p.fy.begin(), p.fy.end());
   }
   {
     PhaseTimer t{phase_s_[kPhaseContacts]};
     update_contact_geometry(m_, travel_);
-    contact_forces(m_, dt_, fmag);
+    // Zero after every flush; a re-detection (which changes the contacts) comes right after one.
+    contact_slip_.resize(m_.contacts.size(), 0.0);
+    contact_release_.resize(m_.contacts.size(), 0.0);
+    contact_forces(m_, dt_, fmag, contact_slip_, contact_release_);
   }
   {
     PhaseTimer t{phase_s_[kPhaseIntegrate]};
@@ -248,7 +365,10 @@ void Solver::step(bool measure) {
   {
     PhaseTimer t{phase_s_[kPhaseIntegrate]};
     const bool local = c_.params.damping == DampingKind::Local;
-    st = integrate(m_, inertial_mass_, dt_, local ? 0.0 : alpha_, local ? c_.params.local_damping : 0.0);
+    const double alpha = local ? 0.0 : alpha_, local_alpha = local ? c_.params.local_damping : 0.0;
+    work_.assign_if_resized(n);
+    const StepWork work{fz_x_.data(), fz_y_.data(), gravity_mass_.data(), m_.gravity_x, m_.gravity_y, &work_};
+    st = integrate(m_, inertial_mass_, dt_, alpha, local_alpha, &work);
   }
   if (hooks_.halo_forward) {
     // Right after integration, so that ghosts are exact for the remap trigger, for detection and for
@@ -315,7 +435,12 @@ void Solver::step(bool measure) {
         if (exact_ke) measure_sums_.add(2, ke_term(i));
       }
       double out[3];
-      measure_sums_.finish(comm_, out);
+      // The energy budget's integers ride on the same collective (checkpoints are taken at ratio
+      // checks: the totals are whole there).
+      std::int64_t ev[kEnergyWords];
+      energy_local(ev);
+      measure_sums_.finish(comm_, out, ev);
+      energy_apply(ev);
       const double typical = out[1] > 0 ? out[0] / out[1] : 0.0;
       ratio_ = typical > 0 ? mx[5] / typical : 0.0;
       if (exact_ke) ke_ = out[2];
@@ -326,12 +451,16 @@ void Solver::step(bool measure) {
   time_ += dt_;
   if (flag > 0) {
     PhaseTimer t{phase_s_[kPhaseDetect]};
+    flush_energy();  // the contacts and the local gridpoints may change
     if (hooks_.before_detect) {
-      std::vector<double>* arrays[] = {&gravity_mass_};
+      // inertial_mass_ only so that the energy budget sees the old masses at the new local indices.
+      std::vector<double>* arrays[] = {&gravity_mass_, &inertial_mass_};
       if (hooks_.before_detect(m_, arrays)) size_gridpoint_arrays();
     }
     detect_contacts(m_, false);
     if (hooks_.after_detect) hooks_.after_detect(m_);
+    contact_slip_.assign(m_.contacts.size(), 0.0);
+    contact_release_.assign(m_.contacts.size(), 0.0);
     std::fill(uacc_.begin(), uacc_.end(), 0.0);
     update_timestep();
     ++remaps_;
@@ -491,6 +620,7 @@ double Solver::group_displacement_y(const std::string& name) {
 void Solver::record_histories() {
   histories_[0].values.push_back(static_cast<double>(step_));
   histories_[1].values.push_back(time_);
+  record_energy_histories();
   for (std::size_t k = 0; k < c_.histories.size(); ++k) {
     const HistorySpec& h = c_.histories[k];
     double v = 0;
@@ -515,6 +645,62 @@ void Solver::record_histories() {
     }
     histories_[k + 2].values.push_back(v);
   }
+}
+
+// The energy histories (collective): the channels' totals and the stored energies, exact sums over the
+// owned gridpoints, the zones whose lowest-gid gridpoint is owned and the contacts whose corner is
+// (each entity once, on any partition).
+void Solver::record_energy_histories() {
+  flush_energy();
+  const Zones& z = m_.zones;
+  const Contacts& c = m_.contacts;
+  const Gridpoints& p = m_.gp;
+  auto zone_owned = [&](std::size_t e) {
+    const auto& g = z.gp[e];
+    Index low = g[0];
+    for (int k = 1; k < 3; ++k)
+      if (p.gid[g[k]] < p.gid[low]) low = g[k];
+    return owned(static_cast<std::size_t>(low));
+  };
+  ExactSum sums(kEnergyStores);
+  for (int pass = 0; pass < 2; ++pass) {
+    auto take = [&](int q, double v) { pass == 0 ? sums.observe(q, v) : sums.add(q, v); };
+    for (std::size_t i = 0; i < p.size(); ++i)
+      if (owned(i)) take(kEnergyKinetic, free_kinetic_energy(p, inertial_mass_, i));
+    for (std::size_t e = 0; e < z.size(); ++e)
+      if (zone_owned(e)) take(kEnergyZoneStrain, zone_strain_energy(m_, e));
+    for (std::size_t i = 0; i < c.size(); ++i)
+      if (owned(static_cast<std::size_t>(c.corner[i]))) take(kEnergyContactStrain, contact_strain_energy(m_, i));
+    if (pass == 0) sums.agree_scale(comm_);
+  }
+  double stored[kEnergyStores];
+  sums.finish(comm_, stored);
+  const std::size_t base = 2 + c_.histories.size();
+  for (int k = 0; k < kEnergyChannels; ++k) histories_[base + k].values.push_back(energy_total(k));
+  for (int k = 0; k < kEnergyStores; ++k) histories_[base + kEnergyChannels + k].values.push_back(stored[k]);
+}
+
+std::vector<std::pair<std::string, double>> Solver::energy_budget() const {
+  std::vector<std::pair<std::string, double>> out;
+  const std::size_t base = 2 + c_.histories.size();
+  auto last = [&](std::size_t k) {
+    const auto& v = histories_[k].values;
+    return v.empty() ? 0.0 : v.back();
+  };
+  double ch[kEnergyChannels], st[kEnergyStores];
+  for (int k = 0; k < kEnergyChannels; ++k) ch[k] = last(base + k);
+  for (int k = 0; k < kEnergyStores; ++k) st[k] = last(base + kEnergyChannels + k);
+  auto name = [](const char* n) { return std::string(n).substr(7); };  // without "energy_"
+  for (int k = 0; k < kEnergyChannels; ++k) out.emplace_back(name(energy_channel_name(k)), ch[k]);
+  for (int k = 0; k < kEnergyStores; ++k) out.emplace_back(name(energy_store_name(k)), st[k]);
+  out.emplace_back("zone_dissipated", ch[kEnergyZoneWork] - st[kEnergyZoneStrain]);
+  out.emplace_back("contact_generated",
+                   st[kEnergyContactStrain] + ch[kEnergyContactSlip] + ch[kEnergyContactRelease] -
+                       ch[kEnergyContactWork]);
+  out.emplace_back("balance_error", ch[kEnergyBodyWork] + ch[kEnergyBoundaryWork] + ch[kEnergyMassScaling] -
+                                        (st[kEnergyKinetic] + ch[kEnergyZoneWork] + ch[kEnergyContactWork] +
+                                         ch[kEnergyDamping]));
+  return out;
 }
 
 double Solver::sample_load(const StageSpec& s) {

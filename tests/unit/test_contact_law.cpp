@@ -236,3 +236,38 @@ TEST(ContactLaw, OpenMarginAgreesWithTheLaw) {
   EXPECT_GT(closed, 3000);
   EXPECT_GT(bonded, 1000);
 }
+
+// The law's energy output (ContactLawState::dissipated; docs/theory.md, "Energy"): nothing in an
+// elastic step; in steady sliding (the force already at its limit fs_max) exactly fs_max |dus|, the
+// work of friction; when a bond breaks in tension, the energy the spring held plus the work it absorbed
+// while its force fell from fn_old to 0 over the step (trapezoidal rule): fn_old overlap_new / 2.
+TEST(ContactLaw, DissipationIsZeroElasticFrictionWorkInSlidingAndReleasedEnergyAtBreak) {
+  const JointMaterial j = joint();
+  const double L = 0.05, overlap = 1e-5;
+  ContactLawState s;
+  coulomb_slip(j, L, overlap, 0.0, s);
+  coulomb_slip(j, L, overlap, 1e-7, s);  // elastic: |fs| = ks L 1e-7 = 4 N/m, far below the limit
+  EXPECT_EQ(s.dissipated, 0.0);
+  ASSERT_EQ(s.state & kContactSlipNow, 0);
+  for (int k = 0; k < 400 && !(s.state & kContactSlipNow); ++k) coulomb_slip(j, L, overlap, 1e-6, s);
+  ASSERT_TRUE(s.state & kContactSlipNow);
+  coulomb_slip(j, L, overlap, 1e-6, s);  // now residual strength, at its limit from the step before
+  coulomb_slip(j, L, overlap, 1e-6, s);
+  const double fs_max = j.kn * overlap * L * std::tan(deg2rad(j.friction_res_deg));  // c_res = 0
+  EXPECT_NEAR(std::abs(s.fs), fs_max, kRel * fs_max);
+  EXPECT_NEAR(s.dissipated, fs_max * 1e-6, kRel * fs_max * 1e-6);
+  EXPECT_EQ(s.released, 0.0);
+  // Bond break: a fresh bonded contact pulled past its tensile strength in one step.
+  ContactLawState t;
+  const double pull = -0.9 * j.tension / j.kn;  // 90 % of the strength: holds
+  coulomb_slip(j, L, pull, 0.0, t);
+  ASSERT_FALSE(t.failed);
+  const double released = 0.5 * t.fn * (2.0 * pull);  // twice the held fn^2 / 2 kn L: the pull doubled
+  ASSERT_GT(released, 0.0);
+  coulomb_slip(j, L, 2.0 * pull, 0.0, t);
+  ASSERT_TRUE(t.failed);
+  EXPECT_NEAR(t.released, released, kRel * released);
+  EXPECT_EQ(t.dissipated, 0.0);  // no slip
+  coulomb_slip(j, L, 2.0 * pull, 0.0, t);  // open and empty: nothing more to release
+  EXPECT_EQ(t.released, 0.0);
+}

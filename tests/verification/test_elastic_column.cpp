@@ -74,3 +74,43 @@ TEST(Verification, ElasticColumnDampingBoundIsTwiceTheRayleighFrequency) {
   const double omega_rayleigh = std::sqrt(2.5) * std::sqrt(M / rho) / H;
   EXPECT_NEAR(0.5 * solver.alpha_cap(), omega_rayleigh, 0.01 * omega_rayleigh);
 }
+
+// The energy budget (docs/theory.md, "Energy") on the same column, loaded by gravity from rest and
+// brought to rest by the damping. At rest, gravity has done W = rho^2 g^2 H^3 W / (3 M) (the work
+// rho g u over the static deflection u(y) = rho g (H y - y^2 / 2) / M), the zones store half of it
+// (Clapeyron's theorem for a linear elastic body under dead load) and the damping has taken the other
+// half. Tolerances: 1 % for W, as for the stresses above (lumped masses and constant-strain zones err
+// by O((h / H)^2)); 0.5 % for the halves, which the discrete system obeys up to the 1e-7 equilibrium
+// tolerance and the zones' small-strain energy; and the budget closes (body work = stored + dissipated
+// + kinetic) to round-off, 1e-9 of W, since the central-difference step conserves it exactly.
+TEST(Verification, ElasticColumnStoresHalfTheWorkOfGravity) {
+  CaseSpec c = column_case();
+  SerialCommunicator comm;
+  Solver solver(c, comm);
+  ASSERT_TRUE(solver.run_stage(c.stages[0]).reached);
+  solver.flush_energy();
+  const double M = E * (1 - nu) / ((1 + nu) * (1 - 2 * nu));
+  const double work = rho * rho * g * g * H * H * H * W / (3.0 * M);
+  auto last = [&](const char* name) {
+    for (const History& h : solver.histories())
+      if (h.name == name) return h.values.back();
+    ADD_FAILURE() << "no history " << name;
+    return 0.0;
+  };
+  const double body = solver.energy_total(kEnergyBodyWork);
+  const double zone_work = solver.energy_total(kEnergyZoneWork);
+  const double damping = solver.energy_total(kEnergyDamping);
+  const double strain = last("energy_zone_strain"), kinetic = last("energy_kinetic");
+  EXPECT_NEAR(body, work, 0.01 * work);
+  EXPECT_NEAR(strain, 0.5 * body, 0.005 * body);
+  EXPECT_NEAR(zone_work, strain, 0.005 * body);
+  EXPECT_NEAR(damping, 0.5 * body, 0.005 * body);
+  EXPECT_LT(kinetic, 1e-6 * body);
+  EXPECT_EQ(solver.energy_total(kEnergyContactWork), 0.0);  // one block, no contacts
+  EXPECT_NEAR(solver.energy_total(kEnergyBoundaryWork), 0.0, 1e-12 * body);  // fixed supports do no work
+  const double closure = body + solver.energy_total(kEnergyBoundaryWork) + solver.energy_total(kEnergyMassScaling) -
+                         (kinetic + zone_work + solver.energy_total(kEnergyContactWork) + damping);
+  EXPECT_NEAR(closure, 0.0, 1e-9 * body);
+  std::printf("W analytic %.9g body %.9g strain %.9g zone work %.9g damping %.9g kinetic %.3g closure %.3g\n", work,
+              body, strain, zone_work, damping, kinetic, closure);
+}

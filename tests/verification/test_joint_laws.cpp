@@ -104,3 +104,59 @@ TEST(Verification, TensionOpensAtStrengthAndCarriesNothingAfter) {
   }
   EXPECT_GT(opened, 0u);
 }
+
+// The energy budget of the joint (docs/theory.md, "Energy") in steady residual sliding: over a further
+// slip du, Coulomb friction dissipates sigma_n tan(phi_res) L du, all of it supplied by the prescribed
+// velocity of the shear box (the boundary work). Tolerance 0.5 % of that, as for the forces above (one
+// step's shear increment). Between re-detections the contacts' budget closes, work absorbed = change of
+// stored energy + slip, to 1e-6 of the dissipation: every contact slides throughout, and the law's
+// trapezoidal dissipation is the work its force does. (A re-detection changes contact lengths and so
+// the stored energy without work: the budget's "generated" energy, reported, not asserted here.)
+TEST(Verification, DirectShearSlipDissipatesFrictionTimesSlip) {
+  const double sn = 100e3, c = 20e3, phi = 30.0, phi_res = 20.0;
+  ShearBox box = make_box(sn, c, phi, 0.0, phi_res);
+  SerialCommunicator comm;
+  Solver solver(box.c, comm);
+  ASSERT_TRUE(solver.run_stage(box.c.stages[0]).reached);
+  StageSpec shear;
+  shear.name = "shear";
+  shear.kind = StageKind::Loading;
+  shear.load_group = "shear_box";
+  shear.velocity_x = 1e-3;
+  shear.max_steps = 1;
+  struct Budget {
+    double u, slip, release, boundary, work, stored;
+    std::int64_t remaps;
+  };
+  auto budget = [&] {
+    solver.flush_energy();
+    double stored = 0;
+    for (std::size_t i = 0; i < box.c.model.contacts.size(); ++i) stored += contact_strain_energy(box.c.model, i);
+    return Budget{box.c.model.gp.ux[box.bottom_row[0]], solver.energy_total(kEnergyContactSlip),
+                  solver.energy_total(kEnergyContactRelease),
+                  solver.energy_total(kEnergyBoundaryWork), solver.energy_total(kEnergyContactWork), stored,
+                  solver.remaps()};
+  };
+  auto generated = [](const Budget& x, const Budget& y) {
+    return (y.stored - x.stored) + (y.slip - x.slip) + (y.release - x.release) - (y.work - x.work);
+  };
+  while (box.c.model.gp.ux[box.bottom_row[0]] < 2e-4) solver.run_stage(shear);
+  const Budget a = budget();
+  Budget last = a, before_remap = a;
+  while (box.c.model.gp.ux[box.bottom_row[0]] < 4e-4) {
+    solver.run_stage(shear);
+    const Budget now = budget();
+    if (now.remaps == a.remaps) before_remap = now;
+    last = now;
+  }
+  const double friction = sn * std::tan(deg2rad(phi_res)) * 1.0;
+  const double expected = friction * (last.u - a.u);
+  EXPECT_NEAR(last.slip - a.slip, expected, 0.005 * expected);
+  EXPECT_NEAR(last.boundary - a.boundary, expected, 0.005 * expected);
+  ASSERT_GT(before_remap.u - a.u, 0.25 * (last.u - a.u));  // a stretch without re-detection to check on
+  EXPECT_NEAR(generated(a, before_remap), 0.0, 1e-6 * friction * (before_remap.u - a.u));
+  std::printf("re-detections %lld; slip %.9g (expected %.9g), boundary work %.9g; generated %.3g before the "
+              "re-detection, %.3g over the whole stretch\n",
+              static_cast<long long>(last.remaps - a.remaps), last.slip - a.slip, expected,
+              last.boundary - a.boundary, generated(a, before_remap), generated(a, last));
+}
