@@ -487,6 +487,20 @@ def secant_stiffness(run_dir, a_mm=1.0, b_mm=5.0, half_mm=0.25):
     return None if la is None or lb is None else (lb - la) / (b_mm - a_mm)
 
 
+def energy_columns(summary):
+    """The energy budget of a run (summary.json "energy_J_per_m", docs/theory.md "Energy"): the work
+    the platen and supports did, the energy the contact model itself created (contact_generated: a
+    conservative model creates none; the session-14 energy pump created 471 J/m), and that over all the
+    work supplied (gravity, loads, supports). None for runs of engines without the budget."""
+    e = summary.get("energy_J_per_m") or {}
+    if e.get("from_step", -1) != 0:
+        return dict(boundary_work_J_per_m=None, contact_generated_J_per_m=None, contact_generated_share=None)
+    supplied = (e.get("body_work") or 0.0) + (e.get("boundary_work") or 0.0)
+    gen = e.get("contact_generated")
+    return dict(boundary_work_J_per_m=e.get("boundary_work"), contact_generated_J_per_m=gen,
+                contact_generated_share=(gen / supplied) if gen is not None and supplied > 0 else None)
+
+
 def gather(study, cases, sdir, args):
     rows = []
     engine = engine_identity(args.bin)
@@ -518,6 +532,7 @@ def gather(study, cases, sdir, args):
                 max_overlap_over_rounding=s.get("max_overlap_over_rounding"),
                 max_overlap_at_peak_over_rounding=s.get("max_overlap_at_peak_over_rounding"),
                 remaps=s.get("remaps"),
+                **energy_columns(s),
                 stiffness_1_5mm_kN_per_mm=secant_stiffness(d / "run"),
                 **quasi_static_columns(d / "run"),
                 zones=s.get("zones"), steps=s.get("steps"), ranks=s.get("ranks"), wall_time_s=s.get("wall_time_s"))

@@ -307,6 +307,11 @@ assert set(rows) == {"a", "b", "c"}, rows.keys()
 assert all(rows[k]["state"] == "done" for k in rows), [rows[k]["state"] for k in rows]
 assert rows["a"]["peak_load_kN"] == rows["b"]["peak_load_kN"] != "", (rows["a"]["peak_load_kN"], rows["b"]["peak_load_kN"])
 assert rows["c"]["peak_load_kN"] not in ("", rows["a"]["peak_load_kN"]), rows["c"]["peak_load_kN"]
+# The energy columns (summary.json "energy_J_per_m"): the platen did work, and the contact model
+# created under 1 % of all the work supplied (the default case: about 1e-4 of it; the session-14
+# energy pump of the elastic Voronoi fills made contacts the largest source).
+assert float(rows["a"]["boundary_work_J_per_m"]) > 0, rows["a"]["boundary_work_J_per_m"]
+assert abs(float(rows["a"]["contact_generated_share"])) < 0.01, rows["a"]["contact_generated_share"]
 PY
   drive --slurm > "$work/log3" 2>&1 || fail "--slurm"
   grep -q "^#SBATCH --array=0-2" "$s/slurm/short.sbatch" || fail "SLURM array of 3 tasks"
