@@ -233,9 +233,10 @@ report)
   rm -rf "$work/out"
   run 2 "$mpi" "$case_file" -o "$work/out" --max-steps 300 > /dev/null || fail "run"
   "$py" "$src/scripts/archdem-report" "$work/out/results.h5" -o "$work/report" || fail "archdem-report"
-  for f in load_displacement.png mechanism.png stress.png plastic.png report.md; do
+  for f in load_displacement.png mechanism.png stress.png plastic.png energy.png report.md; do
     [[ -s $work/report/$f ]] || fail "archdem-report did not write $f"
   done
+  grep -q "created by the contact model" "$work/report/report.md" || fail "archdem-report: no energy table"
   echo "archdem-report wrote the plots and report.md"
   ;;
 impulses)
