@@ -195,6 +195,15 @@ TEST(Prestwood, CoarseCollapseLoadAndMechanism) {
   // length d): stiff mortar and ring-fill joints (35 GPa/m). Measured 0.037 d (0.08 mm) over the run;
   // a quarter of d would mean a joint sinking 0.55 mm, 7x that, which only a broken contact law gives.
   EXPECT_LT(json_number(json, "max_overlap_over_rounding"), 0.25);
+  // The energy budget (docs/theory.md, "Energy"): the contact model creates no energy of its own. Its
+  // budget (spring energy + slip + release - work absorbed) is slightly negative, -12.0 J/m of 1377 J/m
+  // supplied (-0.9 %): contacts that close within one step miss part of their spring's work by the
+  // trapezoidal rule. 2 % either way: the contact defects the budget has found create 12-240 % (the
+  // elastic Voronoi cases of docs/validation.md sections 4.0k-4.0l).
+  const double supplied = json_number(json, "body_work") + json_number(json, "boundary_work");
+  ASSERT_GT(supplied, 0.0);
+  EXPECT_EQ(json_number(json, "from_step"), 0.0);
+  EXPECT_NEAR(json_number(json, "contact_generated") / supplied, 0.0, 0.02);
   const double smoothed = smoothed_peak_kN(load, uy, first, 1e-3);
   EXPECT_NEAR(smoothed, kReferenceSmoothedPeakKN, kSmoothedTolerance * kReferenceSmoothedPeakKN);
   {  // peak passed: the mean load over the last millimetre of travel
