@@ -8,6 +8,8 @@
 #include <span>
 #include <string>
 
+#include "archdem/fixed_point.hpp"
+
 namespace archdem {
 
 class Communicator {
@@ -76,14 +78,10 @@ class ExactSum {
   static constexpr int kMaxWith = 16;
   void finish(Communicator& comm, std::span<double> out, std::span<std::int64_t> with);
  private:
-  // std::llround without the library call: truncate, then step away from zero when the (exact)
-  // fractional part is at least one half, as 0/1 flags so that no branch depends on the data. Out of
-  // range or NaN: llround itself.
+  // std::llround without the library call (fixed_point.hpp); out of range or NaN: llround itself.
   static std::int64_t round_half_away(double x) {
     if (!(x > -9.0e18 && x < 9.0e18)) [[unlikely]] return std::llround(x);
-    const auto i = static_cast<std::int64_t>(x);
-    const double frac = x - static_cast<double>(i);  // exact: the fraction bits of x
-    return i + static_cast<std::int64_t>(frac >= 0.5) - static_cast<std::int64_t>(frac <= -0.5);
+    return round_half_away_in_range(x);
   }
   int n_;
   double headroom_;

@@ -11,6 +11,7 @@
 #include <span>
 #include <vector>
 
+#include "archdem/fixed_point.hpp"
 #include "archdem/model.hpp"
 
 namespace archdem {
@@ -40,7 +41,7 @@ struct EnergyPartials {
   std::int64_t out_of_range = 0;  // terms beyond the fixed-point range (a diverging run): not added
 };
 
-// round(x) half away from zero, without the library call. Beyond +-2^61 (or NaN) the term is not
+// round(x) half away from zero (fixed_point.hpp). Beyond +-2^61 (or NaN) the term is not
 // representable: 0, counted in `out_of_range` (the budget then reports NaN; the run's instability check
 // names the cause).
 inline std::int64_t energy_round(double x, std::int64_t& out_of_range) {
@@ -48,9 +49,7 @@ inline std::int64_t energy_round(double x, std::int64_t& out_of_range) {
     ++out_of_range;
     return 0;
   }
-  const auto i = static_cast<std::int64_t>(x);
-  const double frac = x - static_cast<double>(i);
-  return i + static_cast<std::int64_t>(frac >= 0.5) - static_cast<std::int64_t>(frac <= -0.5);
+  return round_half_away_in_range(x);
 }
 
 // Work of one interval between two sums over ranks, accumulated per gridpoint in plain doubles (the

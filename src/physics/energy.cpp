@@ -6,6 +6,17 @@
 
 namespace archdem {
 
+namespace {
+// |v|^2 over the free dofs of gridpoint i (a fixed dof's motion is prescribed: no kinetic energy of
+// its own in the budget, its work is the support's).
+inline double free_speed2(const Gridpoints& p, std::size_t i) {
+  double v2 = 0.0;
+  if (!(p.fix[i] & kFixX)) v2 += p.vx[i] * p.vx[i];
+  if (!(p.fix[i] & kFixY)) v2 += p.vy[i] * p.vy[i];
+  return v2;
+}
+}  // namespace
+
 const char* energy_channel_name(int channel) {
   static const char* names[] = {"energy_body_work", "energy_boundary_work", "energy_zone_work",
                                 "energy_contact_work", "energy_damping", "energy_contact_slip",
@@ -55,10 +66,7 @@ void accumulate_mass_change(const Gridpoints& p, std::span<const double> old_mas
     if (!all && !owned[i]) continue;
     const double dm = new_mass[i] - old_mass[i];
     if (dm == 0.0) continue;
-    double v2 = 0.0;
-    if (!(p.fix[i] & kFixX)) v2 += p.vx[i] * p.vx[i];
-    if (!(p.fix[i] & kFixY)) v2 += p.vy[i] * p.vy[i];
-    sum += energy_round(0.5 * dm * v2 * scale, acc.out_of_range);
+    sum += energy_round(0.5 * dm * free_speed2(p, i) * scale, acc.out_of_range);
   }
   acc.v[kEnergyMassScaling] += sum;
 }
@@ -90,10 +98,7 @@ double contact_strain_energy(const Model& m, std::size_t i) {
 }
 
 double free_kinetic_energy(const Gridpoints& p, std::span<const double> inertial_mass, std::size_t i) {
-  double v2 = 0.0;
-  if (!(p.fix[i] & kFixX)) v2 += p.vx[i] * p.vx[i];
-  if (!(p.fix[i] & kFixY)) v2 += p.vy[i] * p.vy[i];
-  return 0.5 * inertial_mass[i] * v2;
+  return 0.5 * inertial_mass[i] * free_speed2(p, i);
 }
 
 }  // namespace archdem
