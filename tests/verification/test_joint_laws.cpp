@@ -45,6 +45,19 @@ ShearBox make_box(double sigma_n, double c_coh, double phi, double ft, double ph
   s.c.stages.push_back(eq);
   return s;
 }
+
+// One step of the shear box's bottom row driven at (vx, vy), m/s: the tests run it step by step and
+// read the joint's forces in between.
+StageSpec box_step(const char* name, double vx, double vy) {
+  StageSpec st;
+  st.name = name;
+  st.kind = StageKind::Loading;
+  st.load_group = "shear_box";
+  st.velocity_x = vx;
+  st.velocity_y = vy;
+  st.max_steps = 1;
+  return st;
+}
 }  // namespace
 
 TEST(Verification, DirectShearPeakAndResidual) {
@@ -55,12 +68,7 @@ TEST(Verification, DirectShearPeakAndResidual) {
   ASSERT_TRUE(solver.run_stage(box.c.stages[0]).reached);
   // Normal force carried by the joint equals the applied load (equilibrium of the upper block).
   EXPECT_NEAR(contact_force_on_block(box.c.model, box.top)[1], sn * 1.0, 1e-4 * sn);
-  StageSpec shear;
-  shear.name = "shear";
-  shear.kind = StageKind::Loading;
-  shear.load_group = "shear_box";
-  shear.velocity_x = 1e-3;
-  shear.max_steps = 1;
+  const StageSpec shear = box_step("shear", 1e-3, 0.0);
   double peak = 0, last = 0;
   // Shear to 0.4 mm: peak at us = tau/ks ~ 0.08 mm, then steady residual sliding.
   const double umax = 4e-4;
@@ -82,12 +90,7 @@ TEST(Verification, TensionOpensAtStrengthAndCarriesNothingAfter) {
   ShearBox box = make_box(0.0, 1e6, 30.0, ft, 30.0);
   SerialCommunicator comm;
   Solver solver(box.c, comm);
-  StageSpec pull;
-  pull.name = "pull";
-  pull.kind = StageKind::Loading;
-  pull.load_group = "shear_box";
-  pull.velocity_y = 1e-3;
-  pull.max_steps = 1;
+  const StageSpec pull = box_step("pull", 0.0, 1e-3);
   double peak = 0, last = 1;
   while (box.c.model.gp.uy[box.bottom_row[0]] < 2e-4) {  // elastic limit at ft / kn = 5e-5 m
     solver.run_stage(pull);
@@ -118,12 +121,7 @@ TEST(Verification, DirectShearSlipDissipatesFrictionTimesSlip) {
   SerialCommunicator comm;
   Solver solver(box.c, comm);
   ASSERT_TRUE(solver.run_stage(box.c.stages[0]).reached);
-  StageSpec shear;
-  shear.name = "shear";
-  shear.kind = StageKind::Loading;
-  shear.load_group = "shear_box";
-  shear.velocity_x = 1e-3;
-  shear.max_steps = 1;
+  const StageSpec shear = box_step("shear", 1e-3, 0.0);
   struct Budget {
     double u, slip, release, boundary, work, stored;
     std::int64_t remaps;
