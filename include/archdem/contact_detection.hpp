@@ -17,9 +17,9 @@ struct DetectionReport {
 // Contacts already present (same key: corner gridpoint gid, block_b gid) keep fn, fs, us, state, failed,
 // gap_ref. New contacts: gap_ref = gap when `initial` (the initial geometry is stress-free and bonded),
 // otherwise gap_ref = 0 and failed = 1 (a new touching has no bond: residual strengths).
-// Contact lengths: half the adjacent boundary edges of the corner that face block B, halved again where
-// block B also has corners in contact with block A along the same interface, so lengths add up to the
-// joint length once. Joint material from m.interface_joint[interface_kind(kind A, kind B)].
+// Contact lengths: of the corner's two half-edges, the part over block B, less half the part that B's
+// corners carry too, so lengths add up to the joint length once; continuous in the positions
+// (docs/theory-contacts.md section 3). Joint material from m.interface_joint[interface_kind(kind A, kind B)].
 // Output order: sorted by (corner gid, block_b gid) so that results do not depend on detection order.
 DetectionReport detect_contacts(Model& m, bool initial);
 

@@ -105,7 +105,7 @@ enum ContactState : std::uint8_t {
   kContactSlipPast = 2,   // slipped at some time
   kContactTension = 4,    // opened in tension (failed) at some time
   kContactOpen = 8,       // currently separated (no normal force)
-  kContactLone = 16,      // set by detection: a corner with no facing edge (lone-corner tributary length)
+  kContactLone = 16,      // set by detection: a corner with little of its edges over B (lone-corner top-up)
 };
 
 enum class ContactType : std::uint8_t { CornerEdge = 0, CornerCorner = 1 };

@@ -148,8 +148,7 @@ DetectionReport detect_contacts_with_cell(Model& m, bool initial, double cell_si
   const double tol = d > 0 ? 1e-7 * d : 1e-12;
   // A rounded corner is measured from its arc, which lies within d' <= d of the corner point, so a
   // feature within d of it (a contact) lies within 2d of the corner; the edges of such features lie
-  // within d' <= d more, hence the query radius 3d. feature_radius: the edge-midpoint test of faces().
-  const double feature_radius = 2.0 * d + tol;
+  // within d' <= d more, hence the query radius 3d.
   const double query_radius = 3.0 * d + 2.0 * tol;
   const double h = cell_size > 0 ? cell_size : std::max(6.0 * d, mean_edge);
   const EdgeGrid grid = build_grid(m, ring, h > 0 ? h : 1.0);
@@ -177,116 +176,218 @@ DetectionReport detect_contacts_with_cell(Model& m, bool initial, double cell_si
     return std::tie(x.key_corner, x.key_block) < std::tie(y.key_corner, y.key_block);
   });
 
-  // 2. Contact lengths. has_contact(gp, block): per-gridpoint list of the blocks it touches.
-  const std::size_t ngp = m.gp.size();
-  std::vector<Index> touch_start(ngp + 1, 0), touch_block(found.size());
-  for (const auto& f : found) ++touch_start[f.corner + 1];
-  for (std::size_t i = 0; i < ngp; ++i) touch_start[i + 1] += touch_start[i];
-  {
-    std::vector<Index> fill(touch_start.begin(), touch_start.end() - 1);
-    for (const auto& f : found) touch_block[fill[f.corner]++] = f.b;
-  }
-  auto has_contact = [&](Index gp, Index b) {
-    for (Index q = touch_start[gp]; q < touch_start[gp + 1]; ++q)
-      if (touch_block[q] == b) return true;
-    return false;
+  auto find_new = [&](GlobalId corner, GlobalId block) -> std::ptrdiff_t {
+    NewContact probe{corner, block, 0, 0, 0, 0, {}};
+    auto it = std::lower_bound(found.begin(), found.end(), probe, [](const NewContact& x, const NewContact& y) {
+      return std::tie(x.key_corner, x.key_block) < std::tie(y.key_corner, y.key_block);
+    });
+    return (it != found.end() && it->key_corner == corner && it->key_block == block) ? it - found.begin() : -1;
   };
-  // Facing edges: an edge of A adjacent to the corner faces B when its other end also touches B
-  // ("full") or its midpoint is within d of B, and the midpoint lies over an edge of B that looks back
-  // at it (normals within 60 deg of opposite). The last test keeps out edges that only pass near B at a
-  // junction of three blocks, where a short edge comes within d of B's corner without being in the joint.
-  auto faces = [&](Index g0, Index g1, Index a, Index b, bool full) {
-    const double ex = m.gp.x[g1] - m.gp.x[g0], ey = m.gp.y[g1] - m.gp.y[g0];
+
+  // 2. Contact lengths (docs/theory-contacts.md section 3). A corner P of A carries, of each of its two
+  // edges, the half next to it: the part of that half-edge that lies over B ("in contact": over an edge
+  // of B that looks back at it, with B's face between kCoverOverlap d inside A and d outside), less half
+  // of the part that B's corners carry too (the projection of their own in-contact half-edges), so that
+  // the two sides of a joint add up to its length once. Every measure is that of intervals whose ends
+  // move continuously with the gridpoints: a re-detection changes a length by little when the geometry
+  // changed by little, and a closed joint swinging across a threshold does not switch its stiffness
+  // (sessions 14-15: each binary test - a band edge, a neighbour's contact, a midpoint within d - was a
+  // place where a vibrating joint's length doubled and halved and pumped energy into it).
+  using Interval = std::pair<double, double>;
+  const double band_in = -kCoverOverlap * d - tol, band_out = d + tol;
+  // Frame of A's half-edge from corner g toward its neighbour gn: origin g, unit tangent, outward normal
+  // (outward for a counter-clockwise ring: the edge in ring order turned -90 degrees).
+  struct HalfEdge {
+    double ox, oy, tx, ty, nx, ny, half;
+    double wnx = 0, wny = 0;  // outward normal of A's other edge at the corner
+    bool convex = false;
+  };
+  auto half_edge = [&](Index g, Index gn, bool g_first) {
+    HalfEdge h{};
+    h.ox = m.gp.x[g];
+    h.oy = m.gp.y[g];
+    const double ex = m.gp.x[gn] - h.ox, ey = m.gp.y[gn] - h.oy;
     const double len = std::hypot(ex, ey);
-    if (!(len > 0)) return false;
-    const double mx = m.gp.x[g0] + 0.5 * ex, my = m.gp.y[g0] + 0.5 * ey;
-    query(m, grid, ring, mx, my, query_radius, a, cand);
-    Closest best;
-    for (const auto& [cb, cp] : cand)
-      if (cb == b) consider_edge(m, b, cp - bl.ring_offset[b], mx, my, d, feature_radius, best);
-    if (best.kind == Feature::None) return false;
-    if (!full && best.dist > d + tol) return false;
-    // The midpoint must lie over an edge of B that looks back at A's edge: next to a rounded corner of
-    // B, over one of the two edges of that corner, not beyond the corner.
-    const double nax = ey / len, nay = -ex / len;
-    const Index nbr = bl.ring_size(b);
-    const Index k0 = best.kind == Feature::Segment ? best.k : best.k - 1;
-    for (Index k = k0; k <= best.k; ++k) {
-      const Index kk = ((k % nbr) + nbr) % nbr;
-      const Index h0 = bl.ring_gp[bl.ring_offset[b] + kk], h1 = bl.ring_gp[bl.ring_offset[b] + (kk + 1) % nbr];
+    h.half = 0.5 * len;
+    if (!(len > 0)) return h;
+    h.tx = ex / len;
+    h.ty = ey / len;
+    // Ring order runs g -> gn when g_first, else gn -> g; outward = ring direction turned -90 degrees.
+    const double rx = g_first ? h.tx : -h.tx, ry = g_first ? h.ty : -h.ty;
+    h.nx = ry;
+    h.ny = -rx;
+    return h;
+  };
+  // Part of the straight piece X0 -> X1 (world) that, seen from half-edge h, lies over [0, half] with
+  // its offset from h's line within the band, appended to `out` as intervals of h's coordinate s. At a
+  // convex corner the part inside A's line must also be inside A's other edge at the corner (wn: its
+  // outward normal): beyond it, a face within the inner band is another joint's, outside A (at an acute
+  // corner, or a junction whose next joint is within 3 d). That wedge is empty for a flat vertex, so the
+  // measure stays continuous as a corner's turn passes zero.
+  auto clip = [&](const HalfEdge& h, double x0, double y0, double x1, double y1, std::vector<Interval>& out) {
+    double s0 = (x0 - h.ox) * h.tx + (y0 - h.oy) * h.ty, n0 = (x0 - h.ox) * h.nx + (y0 - h.oy) * h.ny;
+    double s1 = (x1 - h.ox) * h.tx + (y1 - h.oy) * h.ty, n1 = (x1 - h.ox) * h.nx + (y1 - h.oy) * h.ny;
+    double w0 = (x0 - h.ox) * h.wnx + (y0 - h.oy) * h.wny, w1 = (x1 - h.ox) * h.wnx + (y1 - h.oy) * h.wny;
+    if (s1 < s0) {
+      std::swap(s0, s1);
+      std::swap(n0, n1);
+      std::swap(w0, w1);
+    }
+    double lo = std::max(s0, 0.0), hi = std::min(s1, h.half);
+    if (!(hi > lo)) return;
+    // Where a quantity linear in s (v0 at s0, v1 at s1) is within [vlo, vhi]: an s range.
+    auto range = [&](double v0, double v1, double vlo, double vhi) -> Interval {
+      const double inf = std::numeric_limits<double>::infinity();
+      if (v1 == v0) return (v0 >= vlo && v0 <= vhi) ? Interval{-inf, inf} : Interval{inf, -inf};
+      const double slope = (v1 - v0) / (s1 - s0);
+      double a = s0 + (vlo - v0) / slope, b = s0 + (vhi - v0) / slope;
+      if (a > b) std::swap(a, b);
+      return {a, b};
+    };
+    const Interval band = range(n0, n1, band_in, band_out);
+    lo = std::max(lo, band.first);
+    hi = std::min(hi, band.second);
+    if (!(hi > lo)) return;
+    if (h.convex) {  // cut {n < 0 and w > 0}: inside A's line but outside its other edge
+      const double inf = std::numeric_limits<double>::infinity();
+      const Interval in = range(n0, n1, -inf, 0.0), beyond = range(w0, w1, 0.0, inf);
+      const double c0 = std::max(in.first, beyond.first), c1 = std::min(in.second, beyond.second);
+      if (c1 > lo && c0 < hi) {
+        if (c0 > lo) out.push_back({lo, c0});
+        if (c1 < hi) out.push_back({c1, hi});
+        return;
+      }
+    }
+    out.push_back({lo, hi});
+  };
+  auto merge = [](std::vector<Interval>& v) {  // sorted union, in place
+    std::sort(v.begin(), v.end());
+    std::size_t w = 0;
+    for (const Interval& x : v) {
+      if (!(x.second > x.first)) continue;
+      if (w > 0 && x.first <= v[w - 1].second) v[w - 1].second = std::max(v[w - 1].second, x.second);
+      else v[w++] = x;
+    }
+    v.resize(w);
+  };
+
+  // B's edges that look back at h (outward normals within 60 deg of opposite, kFacingCos) and may reach
+  // its band, as ring positions of B. The 60 deg test keeps out the edges of a third block's joint at a
+  // junction (at a Voronoi junction the neighbouring joints meet at 120 deg).
+  std::vector<Index> facing_edges;
+  auto looking_back = [&](const HalfEdge& h, Index a, Index b) {
+    facing_edges.clear();
+    const double cx = h.ox + 0.5 * h.half * h.tx, cy = h.oy + 0.5 * h.half * h.ty;
+    query(m, grid, ring, cx, cy, 0.5 * h.half + (kCoverOverlap + 1.0) * d + 2.0 * tol, a, cand);
+    for (const auto& [cb, cp] : cand) {
+      if (cb != b) continue;
+      const Index h0 = bl.ring_gp[cp], h1 = bl.ring_gp[ring.next(m, cp)];
       const double fx = m.gp.x[h1] - m.gp.x[h0], fy = m.gp.y[h1] - m.gp.y[h0];
       const double fl = std::hypot(fx, fy);
       if (!(fl > 0)) continue;
-      const double sp = ((mx - m.gp.x[h0]) * fx + (my - m.gp.y[h0]) * fy) / fl;
-      const bool over = sp >= -tol && sp <= fl + tol;
-      const bool opposite = (fy * nax - fx * nay) / fl <= -kFacingCos;
-      if (over && opposite) return true;
+      // B's outward normal (fy, -fx) / fl against -n of h.
+      if ((fy * h.nx - fx * h.ny) / fl <= -kFacingCos) facing_edges.push_back(cp);
     }
-    return false;
   };
-  struct Facing { bool prev = false, next = false; };
-  std::vector<Facing> facing(found.size());
-  std::vector<std::tuple<Index, Index, Index>> full_edges;  // (block A, block B, ring position of edge)
+  // Pass 1: the in-contact part of each candidate's two half-edges (side 0: toward the previous ring
+  // gridpoint, side 1: toward the next), in the half-edge's own coordinate.
+  std::vector<Index> piece_start(2 * found.size() + 1, 0);
+  std::vector<Interval> pieces;
+  std::vector<Interval> scratch;
+  auto side_frame = [&](const NewContact& f, int side) {
+    const Index gp = bl.ring_gp[ring.prev(m, f.ka)], gn = bl.ring_gp[ring.next(m, f.ka)];
+    HalfEdge h = half_edge(f.corner, side == 0 ? gp : gn, side == 1);
+    const HalfEdge o = half_edge(f.corner, side == 0 ? gn : gp, side == 0);
+    h.wnx = o.nx;
+    h.wny = o.ny;
+    // Convex: the ring turns left at the corner (incoming prev -> corner, outgoing corner -> next).
+    const double ax = m.gp.x[f.corner] - m.gp.x[gp], ay = m.gp.y[f.corner] - m.gp.y[gp];
+    const double bx = m.gp.x[gn] - m.gp.x[f.corner], by = m.gp.y[gn] - m.gp.y[f.corner];
+    h.convex = ax * by - ay * bx > 0;
+    return h;
+  };
   for (std::size_t i = 0; i < found.size(); ++i) {
     const auto& f = found[i];
-    const Index pp = ring.prev(m, f.ka), pn = ring.next(m, f.ka);
-    const Index gprev = bl.ring_gp[pp], gnext = bl.ring_gp[pn];
-    const bool full_prev = has_contact(gprev, f.b), full_next = has_contact(gnext, f.b);
-    facing[i].prev = faces(gprev, f.corner, f.a, f.b, full_prev);
-    facing[i].next = faces(f.corner, gnext, f.a, f.b, full_next);
-    if (full_next && facing[i].next) full_edges.emplace_back(f.a, f.b, f.ka);  // each full edge once
-  }
-  std::sort(full_edges.begin(), full_edges.end());
-  // Coverage of edge p of A by the full facing edges of B towards A: where both sides have corners
-  // along the interface, each side carries half, so the lengths add up to the joint length once.
-  auto covered = [&](Index a, Index b, Index p) {
-    const Index g0 = bl.ring_gp[p], g1 = bl.ring_gp[ring.next(m, p)];
-    const double ax = m.gp.x[g0], ay = m.gp.y[g0];
-    const double ex = m.gp.x[g1] - ax, ey = m.gp.y[g1] - ay;
-    const double len = std::hypot(ex, ey);
-    if (!(len > 0)) return 0.0;
-    const double tx = ex / len, ty = ey / len;
-    auto lo = std::lower_bound(full_edges.begin(), full_edges.end(), std::make_tuple(b, a, Index{-1}));
-    double cov = 0;
-    for (auto it = lo; it != full_edges.end() && std::get<0>(*it) == b && std::get<1>(*it) == a; ++it) {
-      const Index q = std::get<2>(*it);
-      const Index h0 = bl.ring_gp[q], h1 = bl.ring_gp[ring.next(m, q)];
-      const double s0 = (m.gp.x[h0] - ax) * tx + (m.gp.y[h0] - ay) * ty;
-      const double s1 = (m.gp.x[h1] - ax) * tx + (m.gp.y[h1] - ay) * ty;
-      const double n0 = (m.gp.x[h0] - ax) * ty - (m.gp.y[h0] - ay) * tx;
-      const double n1 = (m.gp.x[h1] - ax) * ty - (m.gp.y[h1] - ay) * tx;
-      // Only the facing side of the interface: opposite direction, both ends within d of the line on
-      // the outside of A (as far as a contact reaches) and within kCoverOverlap d inside it. A closed
-      // joint's faces overlap by kn-overlaps of order d under load (soft cell joints under the platen:
-      // 1.3 d); with a band of d on both sides the cover came and went with every vibration, the
-      // length doubled at each deep swing and halved at each shallow one, and that lagged length
-      // pumped energy into the joint (session 14, docs/theory-contacts.md section 3).
-      const double inside = -kCoverOverlap * d - tol, outside = d + tol;
-      if (!(s1 < s0) || n0 > outside || n1 > outside || n0 < inside || n1 < inside) continue;
-      cov += std::max(0.0, std::min(s0, len) - std::max(s1, 0.0));
+    for (int side = 0; side < 2; ++side) {
+      const HalfEdge h = side_frame(f, side);
+      scratch.clear();
+      if (h.half > 0) {
+        looking_back(h, f.a, f.b);
+        for (Index cp : facing_edges) {
+          const Index h0 = bl.ring_gp[cp], h1 = bl.ring_gp[ring.next(m, cp)];
+          clip(h, m.gp.x[h0], m.gp.y[h0], m.gp.x[h1], m.gp.y[h1], scratch);
+        }
+        merge(scratch);
+      }
+      pieces.insert(pieces.end(), scratch.begin(), scratch.end());
+      piece_start[2 * i + side + 1] = static_cast<Index>(pieces.size());
     }
-    return std::min(cov, len);
-  };
-  auto edge_length = [&](Index p) {
-    const Index g0 = bl.ring_gp[p], g1 = bl.ring_gp[ring.next(m, p)];
-    return std::hypot(m.gp.x[g1] - m.gp.x[g0], m.gp.y[g1] - m.gp.y[g0]);
+  }
+  // Pass 2: lengths. Shared: the projection of the in-contact half-edges of B's corners that have a
+  // contact with A (each B edge q looking back: its first gridpoint's side 1, its second's side 0), each
+  // weighted by how closed that corner is: 1 up to a gap of d/2, 0 at d, where its contact is created
+  // or deleted. Without the weight a contact created at gap d shared its half-edges at once and halved
+  // the length of a closed corner facing them (a quarter edge in one detection). The gap is that of the
+  // physical point: a flat vertex facing a rounded corner of a matched pair (a twin, section 2b) stays
+  // apart by up to d' while its twin touches, so the pair's smaller gap counts.
+  const double coincide = 1e-3 * d + tol;
+  auto share_weight = [&](std::size_t j) {
+    const NewContact& fj = found[j];
+    double gap = fj.g.gap;
+    for (Index q : {fj.g.e0, fj.g.e1}) {
+      if (std::hypot(m.gp.x0[q] - m.gp.x0[fj.corner], m.gp.y0[q] - m.gp.y0[fj.corner]) > coincide) continue;
+      const std::ptrdiff_t k = find_new(m.gp.gid[q], bl.gid[fj.a]);
+      if (k >= 0) gap = std::min(gap, found[k].g.gap);
+    }
+    return std::clamp((d - gap) / (0.5 * d), 0.0, 1.0);
   };
   std::vector<double> length(found.size(), 0.0);
   std::vector<char> lone(found.size(), 0);
+  std::vector<Interval> cut;
   for (std::size_t i = 0; i < found.size(); ++i) {
     const auto& f = found[i];
-    const Index pp = ring.prev(m, f.ka);
-    double l = 0;
-    if (facing[i].prev) l += 0.5 * (edge_length(pp) - 0.5 * covered(f.a, f.b, pp));
-    if (facing[i].next) l += 0.5 * (edge_length(f.ka) - 0.5 * covered(f.a, f.b, f.ka));
-    if (!facing[i].prev && !facing[i].next) {
-      // A lone corner (only the corner point faces B, e.g. a corner pressed onto a face or nearing one):
-      // the tributary of half its shorter adjacent edge, touching or not. Apart and unbonded it carries
-      // nothing (no tension, gap_ref = 0); once it closes it must push at once: with length 0 it sank into
-      // B with no force until the next detection, up to the remap distance (d/4 per block), then met the
-      // whole overlap in one step (impulses of 0.5-0.9 MN/m at the ring-fill interface of the Voronoi
-      // cases; docs/theory-contacts.md section 3).
-      l = 0.5 * std::min(edge_length(pp), edge_length(f.ka));
+    double l = 0, raw = 0, len_min = std::numeric_limits<double>::infinity();
+    for (int side = 0; side < 2; ++side) {
+      const HalfEdge h = side_frame(f, side);
+      len_min = std::min(len_min, 2.0 * h.half);
+      const auto p0 = pieces.begin() + piece_start[2 * i + side], p1 = pieces.begin() + piece_start[2 * i + side + 1];
+      if (p0 == p1) continue;
+      double own_len = 0;
+      for (auto it = p0; it != p1; ++it) own_len += it->second - it->first;
+      double both = 0;  // weighted measure of the own pieces that B's corners carry too
+      looking_back(h, f.a, f.b);
+      for (Index cp : facing_edges) {
+        const Index qe[2] = {bl.ring_gp[cp], bl.ring_gp[ring.next(m, cp)]};
+        for (int end = 0; end < 2; ++end) {
+          const std::ptrdiff_t j = find_new(m.gp.gid[qe[end]], bl.gid[f.a]);
+          if (j < 0) continue;
+          const double w = share_weight(static_cast<std::size_t>(j));
+          if (!(w > 0)) continue;
+          // q is the next edge of its first gridpoint (side 1) and the previous of its second (side 0).
+          const int sj = end == 0 ? 1 : 0;
+          const HalfEdge hq = side_frame(found[j], sj);
+          for (Index k = piece_start[2 * j + sj]; k < piece_start[2 * j + sj + 1]; ++k) {
+            const auto [u0, u1] = pieces[k];
+            cut.clear();
+            clip(h, hq.ox + u0 * hq.tx, hq.oy + u0 * hq.ty, hq.ox + u1 * hq.tx, hq.oy + u1 * hq.ty, cut);
+            for (const auto& [c0, c1] : cut)
+              for (auto it = p0; it != p1; ++it) both += w * std::max(0.0, std::min(c1, it->second) - std::max(c0, it->first));
+          }
+        }
+      }
+      raw += own_len;
+      l += own_len - 0.5 * both;
+    }
+    // A lone corner (little of its edges over B, e.g. a corner pressed onto a face or nearing one):
+    // at least half its shorter adjacent edge, touching or not. Apart and unbonded it carries nothing
+    // (no tension, gap_ref = 0); once it closes it must push at once: with length 0 it sank into B with
+    // no force until the next detection, up to the remap distance (d/4 per block), then met the whole
+    // overlap in one step (impulses of 0.5-0.9 MN/m at the ring-fill interface of the Voronoi cases;
+    // docs/theory-contacts.md section 3). The top-up is continuous: it fades as the edges' in-contact
+    // part grows to that length.
+    const double lone_len = 0.5 * len_min;
+    if (raw < lone_len) {
+      l += lone_len - raw;
       lone[i] = 1;
     }
     length[i] = l;
@@ -303,13 +404,6 @@ DetectionReport detect_contacts_with_cell(Model& m, bool initial, double cell_si
     auto it = std::lower_bound(old_order.begin(), old_order.end(), key,
                                [&](std::size_t o, const std::pair<GlobalId, GlobalId>& k) { return old_key(o) < k; });
     return (it != old_order.end() && old_key(*it) == key) ? static_cast<std::ptrdiff_t>(*it) : -1;
-  };
-  auto find_new = [&](GlobalId corner, GlobalId block) -> std::ptrdiff_t {
-    NewContact probe{corner, block, 0, 0, 0, 0, {}};
-    auto it = std::lower_bound(found.begin(), found.end(), probe, [](const NewContact& x, const NewContact& y) {
-      return std::tie(x.key_corner, x.key_block) < std::tie(y.key_corner, y.key_block);
-    });
-    return (it != found.end() && it->key_corner == corner && it->key_block == block) ? it - found.begin() : -1;
   };
 
   // 2b. Twins: a corner P of A whose facing edge on B ends at a gridpoint Q of B that had the same
@@ -339,7 +433,6 @@ DetectionReport detect_contacts_with_cell(Model& m, bool initial, double cell_si
   };
   std::vector<GlobalId> twin_of(found.size(), -1);
   std::vector<char> absorbed(found.size(), 0);
-  const double coincide = 1e-3 * d + tol;
   for (std::size_t i = 0; i < found.size(); ++i) {
     if (absorbed[i] || twin_of[i] >= 0) continue;
     const auto& f = found[i];

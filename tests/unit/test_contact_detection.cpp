@@ -603,6 +603,59 @@ TEST(ContactDetection, LengthsAddUpToTheJointLengthWhenItsFacesOverlapByMoreThan
   }
 }
 
+// Lengths continuous in the geometry (docs/theory-contacts.md section 3): a joint whose faces are not
+// parallel (B tilted by 0.04 rad, its face from 2 d outside A's to 2 d inside at the ends, gridpoints not
+// matching) is pressed in by 0.01 d per detection up to 1 d. Every kept contact's length may change per
+// detection only by as much as the ends of its in-contact intervals move: the press over the faces' slope,
+// 0.01 d / 0.04, for each of its two half-edges. Until session 16 each length was a sum of binary tests
+// (the other face's edge within a band, a neighbour within d, a midpoint within d) and jumped by a quarter
+// of an edge (3-9 cm here) whenever one flipped: a vibrating joint at such a threshold doubled and halved
+// its stiffness and pumped energy into itself (sessions 14-15).
+TEST(ContactDetection, LengthsChangeContinuouslyAsATiltedJointIsPressedIn) {
+  const double d = 0.01, tilt = 0.04, step = 0.01 * d;
+  Model m = empty_model(d);
+  const Index A = add_block(m, rect(0, 0, 1, 1, {{}, {0.13, 0.4, 0.77}, {}, {}}));
+  const Index B = add_block(m, rect(1, 0, 2, 1, {{}, {}, {}, {0.1, 0.35, 0.5, 0.61, 0.9}}));
+  // Tilt B about the joint's midpoint (1, 0.5): its face leans into A at the top, away at the bottom.
+  for (Index p = m.blocks.ring_offset[B]; p < m.blocks.ring_offset[B + 1]; ++p) {
+    const Index g = m.blocks.ring_gp[p];
+    const double x = m.gp.x[g] - 1.0, y = m.gp.y[g] - 0.5;
+    m.gp.x[g] = 1.0 + x * std::cos(tilt) - y * std::sin(tilt);
+    m.gp.y[g] = 0.5 + x * std::sin(tilt) + y * std::cos(tilt);
+  }
+  detect_contacts(m, false);
+  auto lengths = [&] {
+    std::map<std::pair<Index, Index>, double> l;
+    for (std::size_t i = 0; i < m.contacts.size(); ++i)
+      l[{m.contacts.corner[i], m.contacts.block_b[i]}] = m.contacts.length_target[i];
+    return l;
+  };
+  auto before = lengths();
+  std::map<std::pair<Index, Index>, std::pair<double, double>> range;  // smallest, largest length
+  double largest_jump = 0, largest_change = 0;
+  int compared = 0;
+  for (int k = 1; k <= 100; ++k) {
+    translate(m, B, -step, 0);
+    detect_contacts(m, false);
+    const auto now = lengths();
+    for (const auto& [key, l] : now) {
+      if (auto it = before.find(key); it != before.end()) {
+        largest_jump = std::max(largest_jump, std::abs(l - it->second));
+        ++compared;
+      }
+      auto [it, fresh] = range.try_emplace(key, l, l);
+      it->second = {std::min(it->second.first, l), std::max(it->second.second, l)};
+      largest_change = std::max(largest_change, it->second.second - it->second.first);
+    }
+    before = now;
+  }
+  ASSERT_GT(compared, 500);
+  EXPECT_LE(largest_jump, 2.0 * step / tilt * (1 + 1e-6)) << "largest change of a length in one detection";
+  // The lengths do follow the geometry: the in-contact parts of the edges grow as the joint closes.
+  EXPECT_GT(largest_change, 0.02);
+  (void)A;
+}
+
 TEST(ContactDetection, LengthOfABlockRestingOnABiggerOne) {
   const double d = 0.01;
   Model m = empty_model(d);
