@@ -11,12 +11,14 @@ struct DetectionReport {
   Index contacts = 0;
   Index corner_edge = 0, corner_corner = 0;
   Index kept = 0, created = 0, deleted = 0;  // against the previous contact list
+  Index born_overlapping = 0;  // created after the start already overlapping B (force-free at birth)
 };
 
 // (Re)build m.contacts from current positions, using cell-space binning of block boundary edges.
 // Contacts already present (same key: corner gridpoint gid, block_b gid) keep fn, fs, us, state, failed,
 // gap_ref. New contacts: gap_ref = gap when `initial` (the initial geometry is stress-free and bonded),
-// otherwise gap_ref = 0 and failed = 1 (a new touching has no bond: residual strengths).
+// otherwise failed = 1 (a new touching has no bond: residual strengths) and gap_ref = 0, or the birth
+// gap for a contact born overlapping (force-free at birth; its reference closes up to 0 while it is open).
 // Contact lengths: of the corner's two half-edges, the part over block B, less half the part that B's
 // corners carry too, so lengths add up to the joint length once; continuous in the positions
 // (docs/theory-contacts.md section 3). Joint material from m.interface_joint[interface_kind(kind A, kind B)].

@@ -483,6 +483,17 @@ DetectionReport detect_contacts_with_cell(Model& m, bool initial, double cell_si
     twin_of.resize(w);
   }
 
+  // Keys (corner gid, block gid) of the corners dropped into a twin at the last detection: corner Q of
+  // block B that was absorbed by the keeper (P, B) of block A is the candidate (Q, A).
+  std::vector<std::pair<GlobalId, GlobalId>> old_twins;
+  for (std::size_t o = 0; o < old.size(); ++o)
+    if (old.twin[o] >= 0) old_twins.emplace_back(old.twin[o], bl.gid[old.block_a[o]]);
+  std::sort(old_twins.begin(), old_twins.end());
+  auto split_twin = [&](GlobalId corner, GlobalId block) {
+    return std::binary_search(old_twins.begin(), old_twins.end(), std::make_pair(corner, block));
+  };
+  const double birth_tol = 1e-3 * m.rounding;
+
   DetectionReport rep;
   Contacts& c = m.contacts;
   c = Contacts{};
@@ -528,6 +539,11 @@ DetectionReport detect_contacts_with_cell(Model& m, bool initial, double cell_si
       // The length the force uses moves to the new tributary length gradually (contact_forces): a
       // ring-joint end whose share doubled at a re-detection doubled its force in one step and rang.
       c.length[i] = old.length[o];
+      // A contact born overlapping (below) keeps its birth overlap force-free until it lets go: while it
+      // is open its reference closes up to the gap (never past 0), with no force before or after, so a
+      // later closing pushes from contact again.
+      if (c.failed[i] && (c.state[i] & kContactOpen) && c.gap_ref[i] < 0.0 && f.g.gap > c.gap_ref[i])
+        c.gap_ref[i] = std::min(0.0, f.g.gap);
       ++rep.kept;
     } else {
       // New. In the initial geometry, points that touch (gap within 1e-3 d: matched or collinear
@@ -535,9 +551,25 @@ DetectionReport detect_contacts_with_cell(Model& m, bool initial, double cell_si
       // rounding distance but apart, e.g. a gridpoint facing a rounded corner) are not bonded and carry
       // force only once they close: giving them gap_ref = gap would let a separated point push, which
       // locks sliding blocks. A touching formed later has no bond either.
-      const bool bonded = initial && f.g.gap <= 1e-3 * m.rounding;
+      const bool bonded = initial && f.g.gap <= birth_tol;
       c.gap_ref[i] = bonded ? f.g.gap : 0.0;
       c.failed[i] = bonded ? 0 : 1;
+      if (!initial && f.g.gap < -birth_tol) {
+        // Born overlapping: a corner that was already inside B when its contact appeared (the remap
+        // trigger keeps a corner that approaches B from closing past d unseen, so this is a corner
+        // whose nearest feature of B changed, or the second corner of a twin pair that slid apart).
+        // With gap_ref = 0 it would push with kn (overlap) L at once, spring energy from nothing: 1.5 kJ/m
+        // in one contact of model 2 at 20 cm (session 15). A twin's second corner was carried by the
+        // keeper's length, which now moves off gradually: its own length moves on gradually as well.
+        // Any other starts force-free at its birth overlap (gap_ref = gap), as UDEC's incremental normal
+        // force starts from zero, and resists only further closing.
+        if (split_twin(f.key_corner, f.key_block)) {
+          c.length[i] = 0.0;
+        } else {
+          c.gap_ref[i] = f.g.gap;
+          ++rep.born_overlapping;
+        }
+      }
       ++rep.created;
     }
     // Geometry, not history: a kept contact's lone bit is that of this detection.

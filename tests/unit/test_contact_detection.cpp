@@ -454,6 +454,20 @@ TEST(ContactDetection, TwinPairStaysOneContactWhileItsOverlapSwingsAcrossD) {
   translate(m, B, 0, 1.0 * d);
   r = detect_contacts(m, false);
   EXPECT_GT(r.contacts, 3);
+  // The corners that were dropped into a twin come back overlapping A (the joint is pressed 0.95 d):
+  // the keeper's length carried them and moves off gradually, so theirs moves on gradually from 0,
+  // pushing from contact (gap_ref 0), not force-free like a contact born overlapping out of nowhere.
+  int split = 0;
+  for (std::size_t i = 0; i < m.contacts.size(); ++i) {
+    if (std::find(keepers.begin(), keepers.end(), m.contacts.corner[i]) != keepers.end()) continue;
+    if (m.contacts.gap[i] > -0.5 * d) continue;
+    ++split;
+    EXPECT_EQ(m.contacts.length[i], 0.0);
+    EXPECT_GT(m.contacts.length_target[i], 0.0);
+    EXPECT_EQ(m.contacts.gap_ref[i], 0.0);
+  }
+  EXPECT_GT(split, 0);
+  EXPECT_EQ(r.born_overlapping, 0);
 }
 
 // The keeper of a twin pair where a rounded corner meets a flat vertex (a block standing on a bigger
@@ -653,6 +667,45 @@ TEST(ContactDetection, LengthsChangeContinuouslyAsATiltedJointIsPressedIn) {
   EXPECT_LE(largest_jump, 2.0 * step / tilt * (1 + 1e-6)) << "largest change of a length in one detection";
   // The lengths do follow the geometry: the in-contact parts of the edges grow as the joint closes.
   EXPECT_GT(largest_change, 0.02);
+  (void)A;
+}
+
+// A contact that appears during the run already overlapping B (its corner's nearest feature of B
+// changed, or B was reached unseen) starts force-free: with gap_ref = 0 it pushed with kn (overlap) L in
+// its first step, spring energy from nothing (1.5 kJ/m in one contact of model 2 at 20 cm, session 15).
+// It resists further closing at once, and once it has let go it pushes from contact again.
+TEST(ContactDetection, ContactBornOverlappingStartsForceFreeAndPushesFromContactAfterItOpens) {
+  const double d = 0.01;
+  Model m = empty_model(d);
+  const Index A = add_block(m, rect(0, 0, 1, 1));
+  const Index B = add_block(m, rect(1, 0, 2, 1));
+  translate(m, B, -0.5 * d, 0);
+  const DetectionReport r = detect_contacts(m, false);  // during a run: no bonds, no earlier contacts
+  ASSERT_EQ(r.contacts, 2);                              // the two corner pairs at x = 1 (twins)
+  EXPECT_EQ(r.born_overlapping, 2);
+  auto push = [&](double dx) {
+    translate(m, B, dx, 0);
+    update_contact_geometry(m);
+    std::fill(m.gp.fx.begin(), m.gp.fx.end(), 0.0);
+    std::fill(m.gp.fy.begin(), m.gp.fy.end(), 0.0);
+    contact_forces(m, 1e-6, {});
+  };
+  push(0.0);
+  for (std::size_t i = 0; i < m.contacts.size(); ++i) {
+    EXPECT_NEAR(m.contacts.gap[i], -0.5 * d, kGeomTol);
+    EXPECT_EQ(m.contacts.fn[i], 0.0);
+  }
+  push(-0.1 * d);  // 0.1 d deeper: resisted at once
+  const double kn = m.joint_materials[0].kn;
+  for (std::size_t i = 0; i < m.contacts.size(); ++i)
+    EXPECT_NEAR(m.contacts.fn[i], kn * 0.1 * d * m.contacts.length[i], 1e-6 * kn * d * m.contacts.length[i]);
+  push(0.7 * d);  // apart by 0.1 d: open
+  for (std::size_t i = 0; i < m.contacts.size(); ++i) EXPECT_EQ(m.contacts.fn[i], 0.0);
+  detect_contacts(m, false);
+  for (std::size_t i = 0; i < m.contacts.size(); ++i) EXPECT_EQ(m.contacts.gap_ref[i], 0.0);
+  push(-0.3 * d);  // 0.2 d into A: pushes from contact
+  for (std::size_t i = 0; i < m.contacts.size(); ++i)
+    EXPECT_NEAR(m.contacts.fn[i], kn * 0.2 * d * m.contacts.length[i], 1e-6 * kn * d * m.contacts.length[i]);
   (void)A;
 }
 
