@@ -14,6 +14,12 @@ using Polygon = std::vector<Point2>;  // counter-clockwise, last point not repea
 
 double polygon_area(const Polygon& p);  // signed, > 0 for counter-clockwise
 
+// Indices of `points` in the order of a Hilbert curve over their bounding square (2^16 x 2^16 cells;
+// ties by index): points near each other in space come near each other in the order. The case builder
+// numbers Voronoi cells so, so that a cell's gridpoints, zones and contacts sit in memory next to its
+// neighbours' (docs/performance.md, "Session 15").
+std::vector<std::size_t> hilbert_order(const std::vector<Point2>& points);
+
 struct VoronoiParams {
   double mean_size = 0.1;          // v_i: mean cell size, m (cells ~ domain area / v_i^2)
   std::uint64_t seed = 1;

@@ -171,7 +171,19 @@ BridgeGeometry bridge_outlines(const BridgeDescription& d) {
       vp.min_edge_fraction = d.backfill.voronoi.min_edge_fraction;
       VoronoiReport rep;
       auto cells = voronoi_tessellation(p, vp, &rep);
-      for (auto& c : cells) g.blocks.push_back({std::move(c), BlockKind::Cell, fill_mat});
+      // Cells numbered along a Hilbert curve of their centroids (the tessellation's own order is the
+      // random order of its seeds): neighbours in the fill are then neighbours in memory, which cut
+      // the step's CPU time by about 11 % on the 5 cm case (docs/performance.md, "Session 15").
+      std::vector<Point2> centre(cells.size(), Point2{0.0, 0.0});
+      for (std::size_t k = 0; k < cells.size(); ++k) {
+        for (const Point2& q : cells[k]) {
+          centre[k][0] += q[0];
+          centre[k][1] += q[1];
+        }
+        centre[k][0] /= static_cast<double>(cells[k].size());
+        centre[k][1] /= static_cast<double>(cells[k].size());
+      }
+      for (std::size_t k : hilbert_order(centre)) g.blocks.push_back({std::move(cells[k]), BlockKind::Cell, fill_mat});
       g.fill_blocks = static_cast<Index>(cells.size());
       g.voronoi_cells = rep.cells;
       g.voronoi_shortest_edge = rep.shortest_edge;

@@ -443,4 +443,27 @@ TEST(Geometry, MeshDeterministic) {
 }
 
 }  // namespace
+// The Hilbert order (the case builder's numbering of Voronoi cells): on a 2^k x 2^k grid of points the
+// curve visits every point once and each step goes to one of the four neighbours (the property that
+// keeps neighbours near in memory; a Morton order jumps across the square at every quadrant).
+TEST(Geometry, HilbertOrderStepsToANeighbourOnAGrid) {
+  const int n = 16;
+  std::vector<Point2> pts;
+  for (int j = 0; j < n; ++j)
+    for (int i = 0; i < n; ++i) pts.push_back({0.3 * i + 5.0, 0.3 * j - 2.0});  // spacing 0.3, off the origin
+  // Shuffle deterministically, so the order cannot come from the input order.
+  std::vector<Point2> shuffled(pts.size());
+  for (std::size_t k = 0; k < pts.size(); ++k) shuffled[(k * 97) % pts.size()] = pts[k];
+  const std::vector<std::size_t> order = hilbert_order(shuffled);
+  ASSERT_EQ(order.size(), shuffled.size());
+  std::vector<int> seen(shuffled.size(), 0);
+  for (std::size_t k : order) ++seen[k];
+  for (int s : seen) EXPECT_EQ(s, 1);
+  for (std::size_t k = 1; k < order.size(); ++k) {
+    const Point2& a = shuffled[order[k - 1]];
+    const Point2& b = shuffled[order[k]];
+    EXPECT_NEAR(std::hypot(a[0] - b[0], a[1] - b[1]), 0.3, 1e-9) << "step " << k;
+  }
+}
+
 }  // namespace archdem
