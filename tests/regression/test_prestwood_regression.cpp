@@ -281,8 +281,15 @@ TEST(Prestwood, DensityScalingKeepsTheCoarsePeakLoad) {
 // largest sample past 0.1 mm 286.3 kN (1.08x), hinges at the end 6 e, 19 i, 28 e, 38 i, 804 900 steps.
 // Its joints (kn = 20 MPa / 0.5 m) close by up to 1.9 d: until session 14 a joint closed by more
 // than d counted its length twice, which held its overlap under 1 d and made the fill stiffer.
-constexpr double kVoronoiReferencePeakKN = 266.1;
-constexpr double kVoronoiReferenceMeanPeakKN = 265.3;
+// That reference's contacts created 16 % of the work supplied (+208 J/m, the session-15 energy
+// budget): lengths that switched at re-detections and contacts born overlapping. Session 16 engine
+// (lengths continuous in the geometry, contacts born overlapping force-free, Hilbert-ordered cells;
+// docs/theory-contacts.md sections 3 and 6), the reference now: smoothed peak 278.4 kN at 16.4 mm,
+// 1-mm-mean peak 277.0 kN (+4.4 % on session 14, +1.9 % on the session-8 engine), largest sample past
+// 0.1 mm 282.2 kN (1.02x), no ratio event, hinges at the end 6 e, 19 i, 28 e, 38 i, 806 570 steps,
+// deepest overlap 2.70 d, contacts' own energy -2.8 % of the work supplied.
+constexpr double kVoronoiReferencePeakKN = 278.4;
+constexpr double kVoronoiReferenceMeanPeakKN = 277.0;
 
 TEST(Prestwood, VoronoiFillCollapseWithoutImpulses) {
   const std::filesystem::path dir = fresh_run_dir("regression-prestwood-voronoi");
@@ -302,6 +309,19 @@ TEST(Prestwood, VoronoiFillCollapseWithoutImpulses) {
   // with arc-measured corners whose lengths jumped at re-detections, 1.13 with the corner-corner couple).
   const double largest = largest_load_past_kN(load, uy, first, 1e-4);
   EXPECT_LE(largest, 1.15 * mean_peak) << "a load impulse of " << largest << " kN on a " << mean_peak << " kN curve";
+  // The contact model creates no energy of its own (docs/theory.md, "Energy"): measured -2.8 % of the
+  // work supplied. Negative is the work that contacts closing within one step miss by the trapezoidal
+  // rule, more at deeper overlaps (-1.1 % in the block case at 0.04 d, here 2.7 d): down to -5 %.
+  // Positive is the contact model creating energy: +16 % on this case before session 16, 12-240 % on
+  // the elastic Voronoi cases of docs/validation.md section 4.0l; 2 % is the block case's band.
+  {
+    const double supplied = json_number(json, "body_work") + json_number(json, "boundary_work");
+    ASSERT_GT(supplied, 0.0);
+    EXPECT_EQ(json_number(json, "from_step"), 0.0);
+    const double share = json_number(json, "contact_generated") / supplied;
+    EXPECT_LT(share, 0.02) << "the contacts created " << 100 * share << " % of the work supplied";
+    EXPECT_GT(share, -0.05) << "the contacts lost " << -100 * share << " % of the work supplied";
+  }
   {  // peak passed: the last millimetre at least 5 % below the smoothed peak (measured 238.4 kN, -12 %)
     double sum = 0;
     int n = 0;
@@ -341,8 +361,8 @@ TEST(Prestwood, VoronoiFillDensityScaledTo27usKeepsThePeakWithoutImpulses) {
   const std::vector<double>&load = r.load, &uy = r.uy;
   const std::size_t first = r.first;
   const double mean_peak = smoothed_peak_kN(load, uy, first, 1e-3);
-  // The real-mass run's 1-mm-mean peak (test above); session 14: 263.5 kN, -0.7 % on it, 463 580 steps,
-  // largest sample 1.06x (session-8 engine: 268.7 kN, -1.2 %).
+  // The real-mass run's 1-mm-mean peak (test above); session 16: 274.6 kN, -0.9 % on it, 460 190 steps
+  // (session 14: 263.5 kN, -0.7 %; session-8 engine: 268.7 kN, -1.2 %).
   EXPECT_NEAR(mean_peak, kVoronoiReferenceMeanPeakKN, 0.02 * kVoronoiReferenceMeanPeakKN);
   const double largest = largest_load_past_kN(load, uy, first, 1e-4);
   EXPECT_LE(largest, 1.15 * mean_peak) << "a load impulse of " << largest << " kN on a " << mean_peak << " kN curve";
