@@ -456,6 +456,13 @@ DetectionReport detect_contacts_with_cell(Model& m, bool initial, double cell_si
         break;
       }
       if (slid > d) continue;
+      // ... and not split at the last detection: a pair that slid apart by d stays two contacts until
+      // one of them goes (the joint opens). Under the platen a pair crept to a slide of about d and was
+      // merged and split at alternate re-detections; its two corners overlap differently (0.75 and 2.65
+      // mm on model 3 at 20 cm), so every move of the second tributary length from the one to the other
+      // changed the spring energy, and the alternation pumped energy into the joint (session 16).
+      if (!initial && find_old(f.key_corner, f.key_block) >= 0 && find_old(found[j].key_corner, found[j].key_block) >= 0)
+        continue;
       // A corner rounded at rest touches the other's flat part; the other, a flat or reflex vertex
       // measured as a point, lies d' tan(theta/4) off the rounded corner's arc and would never close.
       const bool ri = rounded_at_rest(f.ka), rj = rounded_at_rest(found[j].ka);

@@ -468,6 +468,20 @@ TEST(ContactDetection, TwinPairStaysOneContactWhileItsOverlapSwingsAcrossD) {
   }
   EXPECT_GT(split, 0);
   EXPECT_EQ(r.born_overlapping, 0);
+  // Slid back to 0.9 d: the pairs stay split (no merging and splitting at alternate re-detections of a
+  // pair whose slide hovers at d, which pumped energy into a joint under the platen, session 16).
+  const Index split_count = r.contacts;
+  translate(m, B, 0, -0.5 * d);
+  r = detect_contacts(m, false);
+  EXPECT_EQ(r.contacts, split_count);
+  EXPECT_EQ(r.created, 0);
+  // Opened beyond d and closed again (still slid by 0.9 d): a matched pair is one contact again.
+  translate(m, B, 2.5 * d, 0);
+  r = detect_contacts(m, false);
+  EXPECT_EQ(r.contacts, 0);
+  translate(m, B, -2.5 * d, 0);
+  r = detect_contacts(m, false);
+  EXPECT_EQ(r.contacts, 3);
 }
 
 // The keeper of a twin pair where a rounded corner meets a flat vertex (a block standing on a bigger
