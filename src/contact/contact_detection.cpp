@@ -410,7 +410,8 @@ DetectionReport detect_contacts_with_cell(Model& m, bool initial, double cell_si
   // reference position as P (a matched pair of the mesh) gives two candidates, (P, B) and (Q, A), at
   // one physical point. They become one contact carrying both lengths, so that the end of an interface,
   // where one of the two faces a rounded corner and stays apart, is not lost. The choice uses only the
-  // reference and current geometry (the same on every rank, docs/parallel.md), and neither decision
+  // reference and current geometry (the same on every rank, docs/parallel.md) and, for a pair that has
+  // split, the previous contact list (history, carried like the forces), and neither decision
   // follows a quantity that swings with vibration (session 14, docs/theory-contacts.md section 3):
   // each change of the choice changes the force at once, and when the choice followed the deeper gap
   // and the distance |P - Q| the changes created energy on balance, a pump that kept elastic Voronoi
