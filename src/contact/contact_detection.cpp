@@ -293,6 +293,8 @@ DetectionReport detect_contacts_with_cell(Model& m, bool initial, double cell_si
   // gridpoint, side 1: toward the next), in the half-edge's own coordinate.
   std::vector<Index> piece_start(2 * found.size() + 1, 0);
   std::vector<Interval> pieces;
+  // B's looking-back edges of each half-edge, kept for pass 2 (the same query there).
+  std::vector<Index> facing_start(2 * found.size() + 1, 0), facing_all;
   std::vector<Interval> scratch;
   auto side_frame = [&](const NewContact& f, int side) {
     const Index gp = bl.ring_gp[ring.prev(m, f.ka)], gn = bl.ring_gp[ring.next(m, f.ka)];
@@ -318,9 +320,11 @@ DetectionReport detect_contacts_with_cell(Model& m, bool initial, double cell_si
           clip(h, m.gp.x[h0], m.gp.y[h0], m.gp.x[h1], m.gp.y[h1], scratch);
         }
         merge(scratch);
+        facing_all.insert(facing_all.end(), facing_edges.begin(), facing_edges.end());
       }
       pieces.insert(pieces.end(), scratch.begin(), scratch.end());
       piece_start[2 * i + side + 1] = static_cast<Index>(pieces.size());
+      facing_start[2 * i + side + 1] = static_cast<Index>(facing_all.size());
     }
   }
   // Pass 2: lengths. Shared: the projection of the in-contact half-edges of B's corners that have a
@@ -355,8 +359,8 @@ DetectionReport detect_contacts_with_cell(Model& m, bool initial, double cell_si
       double own_len = 0;
       for (auto it = p0; it != p1; ++it) own_len += it->second - it->first;
       double both = 0;  // weighted measure of the own pieces that B's corners carry too
-      looking_back(h, f.a, f.b);
-      for (Index cp : facing_edges) {
+      for (Index k = facing_start[2 * i + side]; k < facing_start[2 * i + side + 1]; ++k) {
+        const Index cp = facing_all[k];
         const Index qe[2] = {bl.ring_gp[cp], bl.ring_gp[ring.next(m, cp)]};
         for (int end = 0; end < 2; ++end) {
           const std::ptrdiff_t j = find_new(m.gp.gid[qe[end]], bl.gid[f.a]);
