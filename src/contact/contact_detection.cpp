@@ -335,12 +335,17 @@ DetectionReport detect_contacts_with_cell(Model& m, bool initial, double cell_si
   // physical point: a flat vertex facing a rounded corner of a matched pair (a twin, section 2b) stays
   // apart by up to d' while its twin touches, so the pair's smaller gap counts.
   const double coincide = 1e-3 * d + tol;
+  // The candidate (Q, A) of f's facing-edge end Q when Q had the reference position of f's corner P
+  // (the other half of a matched pair of the mesh, section 2b); -1 when Q is elsewhere or has none.
+  auto coincident_partner = [&](const NewContact& f, Index q) -> std::ptrdiff_t {
+    if (std::hypot(m.gp.x0[q] - m.gp.x0[f.corner], m.gp.y0[q] - m.gp.y0[f.corner]) > coincide) return -1;
+    return find_new(m.gp.gid[q], bl.gid[f.a]);
+  };
   auto share_weight = [&](std::size_t j) {
     const NewContact& fj = found[j];
     double gap = fj.g.gap;
     for (Index q : {fj.g.e0, fj.g.e1}) {
-      if (std::hypot(m.gp.x0[q] - m.gp.x0[fj.corner], m.gp.y0[q] - m.gp.y0[fj.corner]) > coincide) continue;
-      const std::ptrdiff_t k = find_new(m.gp.gid[q], bl.gid[fj.a]);
+      const std::ptrdiff_t k = coincident_partner(fj, q);
       if (k >= 0) gap = std::min(gap, found[k].g.gap);
     }
     return std::clamp((d - gap) / (0.5 * d), 0.0, 1.0);
@@ -442,8 +447,7 @@ DetectionReport detect_contacts_with_cell(Model& m, bool initial, double cell_si
     if (absorbed[i] || twin_of[i] >= 0) continue;
     const auto& f = found[i];
     for (Index q : {f.g.e0, f.g.e1}) {
-      if (std::hypot(m.gp.x0[q] - m.gp.x0[f.corner], m.gp.y0[q] - m.gp.y0[f.corner]) > coincide) continue;
-      const std::ptrdiff_t j = find_new(m.gp.gid[q], bl.gid[f.a]);
+      const std::ptrdiff_t j = coincident_partner(f, q);
       if (j < 0 || absorbed[j] || twin_of[j] >= 0) continue;
       // ... and still together: blocks that slid apart along the joint by more than d no longer share
       // the point. Along the joint: the edge of A from P to its neighbour that was matched with Q's

@@ -126,6 +126,26 @@ double largest_load_past_kN(const std::vector<double>& load, const std::vector<d
 }
 
 // An empty folder `name` under the build tree for one test's run.
+// The contacts' own energy (spring energy + slip + release - work absorbed, docs/theory.md "Energy")
+// over the work supplied by gravity and the platen, from summary.json's budget of a run kept from
+// step 0. NaN (every comparison fails) when nothing was supplied.
+double contact_energy_share(const std::string& json) {
+  const double supplied = json_number(json, "body_work") + json_number(json, "boundary_work");
+  EXPECT_GT(supplied, 0.0);
+  EXPECT_EQ(json_number(json, "from_step"), 0.0);
+  return supplied > 0 ? json_number(json, "contact_generated") / supplied : std::nan("");
+}
+
+// Mean load (kN) over the last millimetre of platen travel: whether the peak was passed. NaN when the
+// histories are empty past `first`.
+double mean_over_last_mm_kN(const std::vector<double>& load, const std::vector<double>& uy, std::size_t first) {
+  double sum = 0;
+  int n = 0;
+  for (std::size_t k = load.size(); k-- > first && uy[k] - uy.back() < 1e-3;) { sum += load[k]; ++n; }
+  EXPECT_GT(n, 0);
+  return n > 0 ? sum / n * 1e-3 : std::nan("");
+}
+
 std::filesystem::path fresh_run_dir(const std::string& name) {
   const std::filesystem::path dir = std::filesystem::path(ARCHDEM_BINARY_DIR) / name;
   std::filesystem::remove_all(dir);
@@ -200,19 +220,11 @@ TEST(Prestwood, CoarseCollapseLoadAndMechanism) {
   // supplied (-0.9 %): contacts that close within one step miss part of their spring's work by the
   // trapezoidal rule. 2 % either way: the contact defects the budget has found create 12-240 % (the
   // elastic Voronoi cases of docs/validation.md sections 4.0k-4.0l).
-  const double supplied = json_number(json, "body_work") + json_number(json, "boundary_work");
-  ASSERT_GT(supplied, 0.0);
-  EXPECT_EQ(json_number(json, "from_step"), 0.0);
-  EXPECT_NEAR(json_number(json, "contact_generated") / supplied, 0.0, 0.02);
+  EXPECT_NEAR(contact_energy_share(json), 0.0, 0.02);
   const double smoothed = smoothed_peak_kN(load, uy, first, 1e-3);
   EXPECT_NEAR(smoothed, kReferenceSmoothedPeakKN, kSmoothedTolerance * kReferenceSmoothedPeakKN);
-  {  // peak passed: the mean load over the last millimetre of travel
-    double sum = 0;
-    int n = 0;
-    for (std::size_t k = load.size(); k-- > first && uy[k] - uy.back() < 1e-3;) { sum += load[k]; ++n; }
-    ASSERT_GT(n, 0);
-    EXPECT_LT(sum / n * 1e-3, (1.0 - kPostPeakDrop) * smoothed) << "the load has not fallen after the peak";
-  }
+  // Peak passed: the mean load over the last millimetre of travel.
+  EXPECT_LT(mean_over_last_mm_kN(load, uy, first), (1.0 - kPostPeakDrop) * smoothed) << "the load has not fallen after the peak";
 
   // The mechanism: at the end of the travel four hinges alternating between the faces (measured:
   // 5 e, 18 i, 28 e, 38 i; hinges from the joint geometry, docs/validation.md section 2); at the peak
@@ -314,21 +326,12 @@ TEST(Prestwood, VoronoiFillCollapseWithoutImpulses) {
   // rule, more at deeper overlaps (-1.1 % in the block case at 0.04 d, here 2.7 d): down to -5 %.
   // Positive is the contact model creating energy: +16 % on this case before session 16, 12-240 % on
   // the elastic Voronoi cases of docs/validation.md section 4.0l; 2 % is the block case's band.
-  {
-    const double supplied = json_number(json, "body_work") + json_number(json, "boundary_work");
-    ASSERT_GT(supplied, 0.0);
-    EXPECT_EQ(json_number(json, "from_step"), 0.0);
-    const double share = json_number(json, "contact_generated") / supplied;
-    EXPECT_LT(share, 0.02) << "the contacts created " << 100 * share << " % of the work supplied";
-    EXPECT_GT(share, -0.05) << "the contacts lost " << -100 * share << " % of the work supplied";
-  }
-  {  // peak passed: the last millimetre at least 5 % below the smoothed peak (measured 238.4 kN, -12 %)
-    double sum = 0;
-    int n = 0;
-    for (std::size_t k = load.size(); k-- > first && uy[k] - uy.back() < 1e-3;) { sum += load[k]; ++n; }
-    ASSERT_GT(n, 0);
-    EXPECT_LT(sum / n * 1e-3, 0.95 * json_number(json, "peak_load_kN")) << "the load has not fallen after the peak";
-  }
+  const double share = contact_energy_share(json);
+  EXPECT_LT(share, 0.02) << "the contacts created " << 100 * share << " % of the work supplied";
+  EXPECT_GT(share, -0.05) << "the contacts lost " << -100 * share << " % of the work supplied";
+  // Peak passed: the last millimetre at least 5 % below the smoothed peak (measured 238.4 kN, -12 %).
+  EXPECT_LT(mean_over_last_mm_kN(load, uy, first), 0.95 * json_number(json, "peak_load_kN"))
+      << "the load has not fallen after the peak";
   // Four hinges alternating at the end, one of them under or next to the platen.
   const auto mech = json_hinges(json, "hinges");
   std::string list;
