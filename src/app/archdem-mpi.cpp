@@ -579,7 +579,12 @@ int main(int argc, char** argv) {
     }
     std::printf("wall time       %s (%.2f s)\n", format_duration(sum.wall_time_s).c_str(), sum.wall_time_s);
     if (have_counts) std::printf("results         %s/results.h5, results.xdmf, summary.json\n", outdir.c_str());
-    std::printf("%s: %lld steps in %.2f s on %d rank(s)\n", code == 0 ? "done" : "FAILED",
+    // The last line names the exit status (see --help): an interruption (5) left a checkpoint to
+    // resume from, a spent step budget (3) is not a failure of the run.
+    const char* outcome = code == 0 ? "done" : code == 5 ? "INTERRUPTED (checkpoint written)"
+                                              : code == 3 ? "STOPPED (step budget used before the criterion)"
+                                                          : "FAILED";
+    std::printf("%s: %lld steps in %.2f s on %d rank(s)\n", outcome,
                 static_cast<long long>(sum.steps), sum.wall_time_s, comm.size());
   }
   // Exit codes agree across ranks.
