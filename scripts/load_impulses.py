@@ -19,7 +19,10 @@ from plot_load_displacement import loading_histories  # the loading-stage record
 
 
 def analyse(run):
-    _, disp, load, extra = loading_histories(run, ("unbalanced_ratio",))
+    """Counts of one run; "above_to_peak" counts only the samples up to the travel of the summary's
+    peak (displacement_at_peak_mm): events there make the peak itself suspect, events after it are in
+    the collapse."""
+    summ, disp, load, extra = loading_histories(run, ("unbalanced_ratio",))
     sel = disp > 0.1
     u, p, r = disp[sel], load[sel], extra["unbalanced_ratio"][sel]
     if u.size < 10:
@@ -35,7 +38,10 @@ def analyse(run):
     excess[order] = ps / np.where(mean > 0, mean, np.inf)
     events = np.flatnonzero(np.diff((r > 0.5).astype(np.int8)) == 1) + 1
     k = int(np.argmax(excess))
+    peak_mm = summ.get("displacement_at_peak_mm")
+    to_peak = u <= peak_mm if peak_mm is not None else np.ones_like(u, dtype=bool)
     return dict(samples=int(u.size), above=int((excess > 1.15).sum()), largest=float(excess[k]),
+                above_to_peak=int((excess[to_peak] > 1.15).sum()),
                 at_mm=float(u[k]), events=int(events.size), event_mm=[round(float(x), 2) for x in u[events][:8]])
 
 
@@ -55,7 +61,7 @@ def main(argv):
             print(f"{run}: no loading stage past 0.1 mm")
             continue
         print(f"{run}: {a['samples']} samples, {a['above']} above 1.15x the 1-mm mean (largest {a['largest']:.2f}x "
-              f"at {a['at_mm']:.2f} mm), {a['events']} events of ratio > 0.5 (first at {a['event_mm']} mm)")
+              f"at {a['at_mm']:.2f} mm; {a['above_to_peak']} of them up to the peak), {a['events']} events of ratio > 0.5 (first at {a['event_mm']} mm)")
     return status
 
 

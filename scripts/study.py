@@ -159,8 +159,9 @@ def number_of(value):
 
 
 class Case:
-    def __init__(self, name, base, overrides, label, parameter):
+    def __init__(self, name, base, overrides, label, parameter, group=""):
         self.name, self.base, self.overrides, self.label, self.parameter = name, base, overrides, label, parameter
+        self.group = group  # the sweep's name template ("" for single cases): peak spreads are per group
 
     def description(self):
         doc = load_toml_or_json(self.base)
@@ -197,7 +198,7 @@ def expand_study(path):
             ov[sw["parameter"]] = value
             for k, v in sw.get("also", {}).items():
                 ov[k] = v.format(**fmt) if isinstance(v, str) else v
-            cases.append(Case(sw["name"].format(**fmt), here / b, ov, x, sw["parameter"]))
+            cases.append(Case(sw["name"].format(**fmt), here / b, ov, x, sw["parameter"], sw["name"]))
     names = [c.name for c in cases]
     dup = {n for n in names if names.count(n) > 1}
     if dup:
@@ -459,8 +460,11 @@ def quasi_static_columns(run_dir):
     except (ImportError, OSError, KeyError, ValueError):
         a = None
     if a is None:
-        return dict(quasi_static=None, samples_above_1_15x=None, largest_over_1mm_mean=None, ratio_events=None)
-    return dict(quasi_static="yes" if a["above"] == 0 else "no", samples_above_1_15x=a["above"],
+        return dict(quasi_static=None, quasi_static_to_peak=None, samples_above_1_15x=None,
+                    largest_over_1mm_mean=None, ratio_events=None)
+    # To the peak: an impulse in the collapse (after the peak) leaves the peak a static capacity.
+    return dict(quasi_static="yes" if a["above"] == 0 else "no",
+                quasi_static_to_peak="yes" if a["above_to_peak"] == 0 else "no", samples_above_1_15x=a["above"],
                 largest_over_1mm_mean=a["largest"], ratio_events=a["events"])
 
 
@@ -501,6 +505,36 @@ def energy_columns(summary):
                 contact_generated_share=(gen / supplied) if gen is not None and supplied > 0 else None)
 
 
+def energy_to_peak_columns(run_dir, summary):
+    """The energy the contact model created up to the peak (J/m) and that over the work supplied up to
+    then, from the budget's histories at the last record at or before the peak's travel: the part of
+    contact_generated that can have raised the peak (the rest is in the collapse). None without the
+    budget's histories or h5py."""
+    none = dict(contact_generated_to_peak_J_per_m=None, contact_generated_to_peak_share=None)
+    peak_mm = summary.get("displacement_at_peak_mm")
+    if peak_mm is None or (summary.get("energy_J_per_m") or {}).get("from_step", -1) != 0:
+        return none
+    names = ("energy_contact_strain", "energy_contact_slip", "energy_contact_release", "energy_contact_work",
+             "energy_body_work", "energy_boundary_work")
+    try:
+        import numpy as np
+        import plot_load_displacement as pld
+        _, disp, _, h = pld.loading_histories(run_dir, names)
+    except (ImportError, OSError, KeyError, ValueError):
+        return none
+    at = np.flatnonzero(disp <= peak_mm + 1e-9)
+    if not at.size:
+        return none
+    i = at[-1]
+    made = h["energy_contact_strain"][i] + h["energy_contact_slip"][i] + h["energy_contact_release"][i] \
+        - h["energy_contact_work"][i]
+    supplied = h["energy_body_work"][i] + h["energy_boundary_work"][i]
+    if not (np.isfinite(made) and np.isfinite(supplied)):
+        return none
+    return dict(contact_generated_to_peak_J_per_m=float(made),
+                contact_generated_to_peak_share=float(made / supplied) if supplied > 0 else None)
+
+
 def gather(study, cases, sdir, args):
     rows = []
     engine = engine_identity(args.bin)
@@ -533,6 +567,7 @@ def gather(study, cases, sdir, args):
                 max_overlap_at_peak_over_rounding=s.get("max_overlap_at_peak_over_rounding"),
                 remaps=s.get("remaps"),
                 **energy_columns(s),
+                **energy_to_peak_columns(d / "run", s),
                 stiffness_1_5mm_kN_per_mm=secant_stiffness(d / "run"),
                 **quasi_static_columns(d / "run"),
                 zones=s.get("zones"), steps=s.get("steps"), ranks=s.get("ranks"), wall_time_s=s.get("wall_time_s"))
@@ -555,17 +590,23 @@ def gather(study, cases, sdir, args):
               f"  K(1-5 mm) {r.get('stiffness_1_5mm_kN_per_mm') or float('nan'):5.1f} kN/mm"
               f"  hinges@peak {r.get('hinge_list_at_peak', '')}"
               + (f"  NOT quasi-static ({r['samples_above_1_15x']} samples above 1.15x the 1-mm mean, largest "
-                 f"{r['largest_over_1mm_mean']:.2f}x)" if r.get("quasi_static") == "no" else ""))
+                 f"{r['largest_over_1mm_mean']:.2f}x; "
+                 + ("none" if r.get("quasi_static_to_peak") == "yes" else "some") + " up to the peak)"
+                 if r.get("quasi_static") == "no" else ""))
     engines = {r["engine"] for r in rows if r.get("peak_load_kN") and r["engine"]}
     if len(engines) > 1 or any(r["engine_stale"] for r in rows):
         print(f"  note: the runs come from {len(engines)} engine(s)"
               + (f"; stale (not --bin's {engine['engine']}): " + ", ".join(r["case"] for r in rows if r["engine_stale"])
                  if engine and any(r["engine_stale"] for r in rows) else ""))
-    peaks = [r["peak_load_kN"] for r in rows if r.get("peak_load_kN")]
-    if len(peaks) > 1:
-        mean = sum(peaks) / len(peaks)
-        print(f"  peak loads: mean {mean:.1f} kN, spread {min(peaks):.1f} .. {max(peaks):.1f} kN "
-              f"({100 * (max(peaks) - min(peaks)) / mean:.1f} % of the mean)")
+    # Spread per sweep (a seeds study holds several models; their peaks are not one population).
+    for group in dict.fromkeys(c.group for c in cases):
+        peaks = [r["peak_load_kN"] for r, c in zip(rows, cases) if c.group == group and r.get("peak_load_kN")]
+        if len(peaks) > 1:
+            mean = sum(peaks) / len(peaks)
+            sd = (sum((p - mean) ** 2 for p in peaks) / (len(peaks) - 1)) ** 0.5
+            print(f"  peak loads{' of ' + group if group else ''}: mean {mean:.1f} kN, spread {min(peaks):.1f} .. "
+                  f"{max(peaks):.1f} kN ({100 * (max(peaks) - min(peaks)) / mean:.1f} % of the mean), "
+                  f"sample standard deviation {sd:.1f} kN ({100 * sd / mean:.1f} %)")
     if not args.no_figures:
         figures(study, cases, rows, sdir)
     return rows

@@ -382,8 +382,30 @@ c = study.quasi_static_columns(q)
 assert c["quasi_static"] == "no" and c["samples_above_1_15x"] == 1 and c["ratio_events"] == 1, c
 assert abs(c["largest_over_1mm_mean"] - 2.0) < 0.05, c
 assert study.quasi_static_columns(d)["quasi_static"] is None  # no ratio history: unknown
+# Up to the peak (the loading stage's travel starts at 1 mm here, so the impulse sits at 5 mm): in the
+# collapse of a run that peaked at 4 mm, before the peak of one that peaked at 6 mm.
+s = json.loads((q / "summary.json").read_text())
+for peak_mm, want in ((4.0, "yes"), (6.0, "no")):
+    s["displacement_at_peak_mm"] = peak_mm
+    (q / "summary.json").write_text(json.dumps(s))
+    got = study.quasi_static_columns(q)
+    assert got["quasi_static"] == "no" and got["quasi_static_to_peak"] == want, (peak_mm, got)
+# The contacts' own energy up to the peak: they make 2 J/m per mm of travel past 3 mm while gravity and
+# the platen supply 10 J/m per mm; at a 4 mm peak that is 2 of 40 J/m, whatever comes after it.
+travel = u * 1e3 + 1.0
+made = 2.0 * np.maximum(0.0, travel - 3.0)
+with h5py.File(q / "results.h5", "a") as f:
+    h = f["histories"]
+    h["energy_contact_strain"] = 0.5 * made; h["energy_contact_slip"] = 0.75 * made
+    h["energy_contact_release"] = np.zeros_like(made); h["energy_contact_work"] = 0.25 * made
+    h["energy_body_work"] = 2.0 * travel; h["energy_boundary_work"] = 8.0 * travel
+s.update(displacement_at_peak_mm=4.0, energy_J_per_m={"from_step": 0})
+e = study.energy_to_peak_columns(q, s)
+assert abs(e["contact_generated_to_peak_J_per_m"] - 2.0) < 0.02, e
+assert abs(e["contact_generated_to_peak_share"] - 0.05) < 0.001, e
+assert study.energy_to_peak_columns(q, dict(s, energy_J_per_m={"from_step": 500}))["contact_generated_to_peak_J_per_m"] is None
 PY
-  echo "study driver: a twin borrows the run, reruns skip, table and SLURM script complete, a changed case runs alone, runs of other binaries are stale, the secant stiffness and the quasi-static columns are right"
+  echo "study driver: a twin borrows the run, reruns skip, table and SLURM script complete, a changed case runs alone, runs of other binaries are stale, the secant stiffness, the quasi-static columns and the energy up to the peak are right"
   ;;
 *) fail "unknown check" ;;
 esac
