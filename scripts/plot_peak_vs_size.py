@@ -7,8 +7,9 @@ tables that scripts/study.py writes, with every seed of a size drawn at that siz
 
 Rows are taken from every CSV whose case name matches --match and names a cell size ("<N>cm"), whose
 status is "ok", and which are not variants of another parameter (names with "-kn" are the stiffness
-sweep). The line joins the mean peak of each size; filled markers are quasi-static runs, open ones are
-not (the study's column quasi_static: a load sample above 1.15x its 1-mm mean). The experiment
+sweep). The line joins the mean peak of each size; filled markers are runs quasi-static up to their
+peak, open ones are not (the study's column quasi_static_to_peak: a load sample above 1.15x its 1-mm
+mean before the peak). The experiment
 (228 kN, Page 1987) and the paper's single-block model (219 kN) are marked.
 """
 import argparse
@@ -69,7 +70,9 @@ def main():
             for r in rs:
                 if not r.get(col):
                     continue
-                steady = r.get("quasi_static") != "no"
+                # The peak is drawn, so what counts is the run up to it (an impulse in the collapse
+                # leaves the peak a static capacity); tables without that column: the whole run.
+                steady = r.get("quasi_static_to_peak", r.get("quasi_static")) != "no"
                 ax.plot(s, float(r[col]), "o", color="C0", mfc="C0" if steady else "white", ms=6)
         ax.plot(xs, means, "-", color="C0", lw=1.2, label="archdem (mean of the seeds at a size)")
         ax.set_xlabel("Voronoi cell size (cm)")
@@ -77,7 +80,7 @@ def main():
         ax.grid(alpha=0.3)
     ax_p.axhline(EXPERIMENT_KN, color="k", ls="--", lw=1, label="experiment 228 kN")
     ax_p.axhline(PAPER_KN, color="k", ls=":", lw=1, label="paper, model 1 (219 kN)")
-    ax_p.plot([], [], "o", color="C0", mfc="white", label="not quasi-static (open)")
+    ax_p.plot([], [], "o", color="C0", mfc="white", label="not quasi-static to the peak (open)")
     ax_p.legend(fontsize=8)
     if a.title:
         fig.suptitle(a.title)
