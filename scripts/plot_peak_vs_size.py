@@ -18,8 +18,7 @@ import csv
 import re
 import sys
 
-EXPERIMENT_KN = 228.0
-PAPER_KN = 219.0
+from plot_load_displacement import EXPERIMENT_KN, PAPER_KN  # one place for the reference loads
 
 
 def rows_by_size(paths, match):
@@ -62,14 +61,12 @@ def main():
                             (ax_k, "stiffness_1_5mm_kN_per_mm", "secant stiffness 1-5 mm (kN/mm)")):
         xs, means = [], []
         for s, rs in sizes.items():
-            vals = [float(r[col]) for r in rs if r.get(col)]
-            if not vals:
+            rs = [r for r in rs if r.get(col)]
+            if not rs:
                 continue
             xs.append(s)
-            means.append(sum(vals) / len(vals))
+            means.append(sum(float(r[col]) for r in rs) / len(rs))
             for r in rs:
-                if not r.get(col):
-                    continue
                 # The peak is drawn, so what counts is the run up to it (an impulse in the collapse
                 # leaves the peak a static capacity); tables without that column: the whole run.
                 steady = r.get("quasi_static_to_peak", r.get("quasi_static")) != "no"
@@ -78,8 +75,8 @@ def main():
         ax.set_xlabel("Voronoi cell size (cm)")
         ax.set_ylabel(ylabel)
         ax.grid(alpha=0.3)
-    ax_p.axhline(EXPERIMENT_KN, color="k", ls="--", lw=1, label="experiment 228 kN")
-    ax_p.axhline(PAPER_KN, color="k", ls=":", lw=1, label="paper, model 1 (219 kN)")
+    ax_p.axhline(EXPERIMENT_KN, color="k", ls="--", lw=1, label=f"experiment {EXPERIMENT_KN:.0f} kN")
+    ax_p.axhline(PAPER_KN, color="k", ls=":", lw=1, label=f"paper, model 1 ({PAPER_KN:.0f} kN)")
     ax_p.plot([], [], "o", color="C0", mfc="white", label="not quasi-static to the peak (open)")
     ax_p.legend(fontsize=8)
     if a.title:
