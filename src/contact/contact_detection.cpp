@@ -153,6 +153,40 @@ DetectionReport detect_contacts_with_cell(Model& m, bool initial, double cell_si
   const double h = cell_size > 0 ? cell_size : std::max(6.0 * d, mean_edge);
   const EdgeGrid grid = build_grid(m, ring, h > 0 ? h : 1.0);
 
+  // A corner in contact reaches as deep as its deepest contact: a closed joint under load overlaps by
+  // its kn-overlap, which at soft cell joints under the platen exceeds 2 d (3.5 d on model 3 at 75 cm).
+  // Beyond about 2 d the 3 d radius no longer reached B's edge, so the corner lost its contact, or its
+  // facing edge changed to a farther one, and the joint's stiffness and spring energy with it (-300 J/m
+  // on model 3 at 75 cm, session 17). Each corner's radius grows by its deepest old overlap beyond d; a
+  // matched twin (absorbed into its keeper, section 2b) shares the keeper's overlap. It is history,
+  // carried like the forces, so the same on every rank; within d it is the 3 d of before, bit for bit.
+  std::vector<double> deeper(nr, 0.0);
+  {
+    const Contacts& oc = m.contacts;
+    std::vector<std::pair<GlobalId, Index>> by_gid;  // twin corners are named by gid
+    bool any_twin = false;
+    for (std::size_t o = 0; o < oc.size(); ++o) any_twin = any_twin || oc.twin[o] >= 0;
+    if (any_twin) {
+      by_gid.reserve(m.gp.size());
+      for (std::size_t g = 0; g < m.gp.size(); ++g) by_gid.emplace_back(m.gp.gid[g], static_cast<Index>(g));
+      std::sort(by_gid.begin(), by_gid.end());
+    }
+    auto raise = [&](Index gp, double extra) {
+      if (gp < 0 || gp >= static_cast<Index>(m.gp.size())) return;
+      const Index p = m.blocks.ring_pos[gp];
+      if (p >= 0) deeper[p] = std::max(deeper[p], extra);
+    };
+    for (std::size_t o = 0; o < oc.size(); ++o) {
+      const double extra = -oc.gap[o] - d;
+      if (!(extra > 0)) continue;
+      raise(oc.corner[o], extra);
+      if (oc.twin[o] >= 0) {
+        auto it = std::lower_bound(by_gid.begin(), by_gid.end(), std::make_pair(oc.twin[o], Index{-1}));
+        if (it != by_gid.end() && it->first == oc.twin[o]) raise(it->second, extra);
+      }
+    }
+  }
+
   // 1. Candidate contacts: each corner against each other block near it.
   std::vector<NewContact> found;
   std::vector<std::pair<Index, Index>> cand;
@@ -161,13 +195,14 @@ DetectionReport detect_contacts_with_cell(Model& m, bool initial, double cell_si
     const Index a = ring.owner[p];
     const Index corner = bl.ring_gp[p];
     const double px = m.gp.x[corner], py = m.gp.y[corner];
-    query(m, grid, ring, px, py, query_radius, a, cand);
+    const double extra = deeper[p];
+    query(m, grid, ring, px, py, extra > 0 ? query_radius + extra : query_radius, a, cand);
     for (std::size_t i = 0; i < cand.size();) {
       const Index b = cand[i].first;
       edges.clear();
       for (; i < cand.size() && cand[i].first == b; ++i) edges.push_back(cand[i].second - bl.ring_offset[b]);
       Geometry g;
-      if (!corner_geometry_among(m, a, p - bl.ring_offset[a], b, edges, d, g)) continue;
+      if (!corner_geometry_among(m, a, p - bl.ring_offset[a], b, edges, d, extra, g)) continue;
       if (g.gap > d + tol) continue;
       found.push_back({m.gp.gid[corner], bl.gid[b], corner, a, b, p, g});
     }
@@ -194,13 +229,27 @@ DetectionReport detect_contacts_with_cell(Model& m, bool initial, double cell_si
   // (sessions 14-15: each binary test - a band edge, a neighbour's contact, a midpoint within d - was a
   // place where a vibrating joint's length doubled and halved and pumped energy into it).
   using Interval = std::pair<double, double>;
-  const double band_in = -kCoverOverlap * d - tol, band_out = d + tol;
+  // Inside A the band reaches kCoverOverlap d, or, at a deep joint (above), d beyond the overlap of the
+  // half-edge's ends against B: its corner's and its neighbour's (B's face over the half-edge lies
+  // between the two; at the end of a joint the corner itself may be nearer B's side than B's face).
+  const double band_out = d + tol;
+  std::vector<double> band_depth(2 * found.size(), kCoverOverlap * d);
+  for (std::size_t i = 0; i < found.size(); ++i) {
+    const NewContact& f = found[i];
+    for (int side = 0; side < 2; ++side) {
+      double deepest = -f.g.gap;
+      const Index nbr = bl.ring_gp[side == 0 ? ring.prev(m, f.ka) : ring.next(m, f.ka)];
+      if (const std::ptrdiff_t j = find_new(m.gp.gid[nbr], f.key_block); j >= 0) deepest = std::max(deepest, -found[j].g.gap);
+      if (deepest + d > kCoverOverlap * d) band_depth[2 * i + side] = deepest + d;
+    }
+  }
   // Frame of A's half-edge from corner g toward its neighbour gn: origin g, unit tangent, outward normal
   // (outward for a counter-clockwise ring: the edge in ring order turned -90 degrees).
   struct HalfEdge {
     double ox, oy, tx, ty, nx, ny, half;
     double wnx = 0, wny = 0;  // outward normal of A's other edge at the corner
     bool convex = false;
+    double depth = 0, band_in = 0;  // how deep inside A the band reaches; its inner limit (negative)
   };
   auto half_edge = [&](Index g, Index gn, bool g_first) {
     HalfEdge h{};
@@ -244,7 +293,7 @@ DetectionReport detect_contacts_with_cell(Model& m, bool initial, double cell_si
       if (a > b) std::swap(a, b);
       return {a, b};
     };
-    const Interval band = range(n0, n1, band_in, band_out);
+    const Interval band = range(n0, n1, h.band_in, band_out);
     lo = std::max(lo, band.first);
     hi = std::min(hi, band.second);
     if (!(hi > lo)) return;
@@ -278,7 +327,8 @@ DetectionReport detect_contacts_with_cell(Model& m, bool initial, double cell_si
   auto looking_back = [&](const HalfEdge& h, Index a, Index b) {
     facing_edges.clear();
     const double cx = h.ox + 0.5 * h.half * h.tx, cy = h.oy + 0.5 * h.half * h.ty;
-    query(m, grid, ring, cx, cy, 0.5 * h.half + (kCoverOverlap + 1.0) * d + 2.0 * tol, a, cand);
+    const double beyond = h.depth > kCoverOverlap * d ? h.depth + d : (kCoverOverlap + 1.0) * d;
+    query(m, grid, ring, cx, cy, 0.5 * h.half + beyond + 2.0 * tol, a, cand);
     for (const auto& [cb, cp] : cand) {
       if (cb != b) continue;
       const Index h0 = bl.ring_gp[cp], h1 = bl.ring_gp[ring.next(m, cp)];
@@ -306,6 +356,8 @@ DetectionReport detect_contacts_with_cell(Model& m, bool initial, double cell_si
     const double ax = m.gp.x[f.corner] - m.gp.x[gp], ay = m.gp.y[f.corner] - m.gp.y[gp];
     const double bx = m.gp.x[gn] - m.gp.x[f.corner], by = m.gp.y[gn] - m.gp.y[f.corner];
     h.convex = ax * by - ay * bx > 0;
+    h.depth = band_depth[2 * static_cast<std::size_t>(&f - found.data()) + side];
+    h.band_in = -h.depth - tol;
     return h;
   };
   for (std::size_t i = 0; i < found.size(); ++i) {

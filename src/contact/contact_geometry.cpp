@@ -628,20 +628,20 @@ Closest closest_feature_first(const Model& m, Index b, Index kb, double px, doub
 }
 
 bool corner_geometry_among(const Model& m, Index a, Index ka, Index b, std::span<const Index> edges, double d,
-                           Geometry& g) {
+                           double deeper, Geometry& g) {
   const double inf = std::numeric_limits<double>::infinity();
   Vertex scratch;
   auto vertex = [&](Index blk, Index k) -> const Vertex& {
     scratch = vertex_rounding(m, blk, k, d);
     return scratch;
   };
-  // Only B's edges within 3d of the corner point (exact distance to the straight edge): the set does
-  // not depend on how the candidates were binned, so neither does the result; every feature that can
-  // be in contact with the corner's arc (within d' <= d of P) lies on them.
+  // Only B's edges within 3d (+ deeper) of the corner point (exact distance to the straight edge): the
+  // set does not depend on how the candidates were binned, so neither does the result; every feature
+  // that can be in contact with the corner's arc (within d' <= d of P) lies on them.
   const Index corner = m.blocks.ring_gp[m.blocks.ring_offset[a] + wrap(ka, m.blocks.ring_size(a))];
   const double px = m.gp.x[corner], py = m.gp.y[corner];
   const Index nb = m.blocks.ring_size(b);
-  const double reach2 = 9.0 * d * d * (1.0 + 1e-9);
+  const double reach2 = deeper > 0 ? (3.0 * d + deeper) * (3.0 * d + deeper) * (1.0 + 1e-9) : 9.0 * d * d * (1.0 + 1e-9);
   static thread_local std::vector<Index> near;
   near.clear();
   for (Index k : edges) {

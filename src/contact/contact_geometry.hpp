@@ -66,8 +66,10 @@ struct Geometry {
 // corner) or, for the tests' reference, in the window of edges kb-2 .. kb+2 (the search that
 // update_contact_geometry must reproduce bit for bit). False, and g untouched, when no feature's
 // region holds the point searched from.
+// `deeper` (>= 0): how much farther than 3 d B's edges may lie from the corner point (a corner whose
+// contacts overlap by more than d; contact_detection.cpp).
 bool corner_geometry_among(const Model& m, Index a, Index ka, Index b, std::span<const Index> edges, double d,
-                           Geometry& g);
+                           double deeper, Geometry& g);
 bool corner_geometry_window(const Model& m, Index a, Index ka, Index b, Index kb, double d, Geometry& g);
 
 // Closest feature of block b's rounded boundary to the point (px, py) of a contact whose facing edge

@@ -631,6 +631,36 @@ TEST(ContactDetection, LengthsAddUpToTheJointLengthWhenItsFacesOverlapByMoreThan
   }
 }
 
+// A closed joint pressed deeper than the query radius reached: soft cell joints under the platen
+// overlap by their kn-overlap, 3.5 d on model 3 at 75 cm. Until session 17 the corner search reached
+// B's edges within 3 d only, so past about 3 d a corner lost its contact or its facing edge, and the
+// joint its length and its spring energy (-300 J/m on that run). Pressed in by d/4 per detection (the
+// remap distance), every contact is kept and the lengths still add up to the joint length once.
+TEST(ContactDetection, DeepJointKeepsItsContactsAndLengthBeyondTheQueryRadius) {
+  const double d = 0.01;
+  Model m = empty_model(d);
+  const Index A = add_block(m, rect(0, 0, 1, 1, {{}, {0.13, 0.4, 0.77}, {}, {}}));
+  const Index B = add_block(m, rect(1, 0, 2, 1, {{}, {}, {}, {1 - 0.77, 1 - 0.4, 1 - 0.13}}));
+  detect_contacts(m, true);
+  ASSERT_EQ(m.contacts.size(), 5u);
+  for (int k = 1; k <= 24; ++k) {  // to 6 d
+    translate(m, B, -0.25 * d, 0);
+    const DetectionReport r = detect_contacts(m, false);
+    const double ov = 0.25 * k;
+    EXPECT_EQ(r.contacts, 5) << "overlap " << ov << " d";
+    EXPECT_EQ(r.deleted, 0) << "overlap " << ov << " d";
+    EXPECT_NEAR(pair_length(m, A, B), 1.0, 1e-12) << "overlap " << ov << " d (length the force uses)";
+    double target = 0;
+    for (std::size_t i = 0; i < m.contacts.size(); ++i) target += m.contacts.length_target[i];
+    EXPECT_NEAR(target, 1.0, 1e-12) << "overlap " << ov << " d";
+    // Each interior corner still faces the joint's other face, ov d inside it (the joint's end corners
+    // lie nearer B's side faces, d inside them, measured from their arcs).
+    for (std::size_t i = 0; i < m.contacts.size(); ++i)
+      if (const double y = m.gp.y[m.contacts.corner[i]]; y > 0.01 && y < 0.99)
+        EXPECT_NEAR(m.contacts.gap[i], -ov * d, 1e-9) << "overlap " << ov << " d, contact " << i;
+  }
+}
+
 // Lengths continuous in the geometry (docs/theory-contacts.md section 3): a joint whose faces are not
 // parallel (B tilted by 0.04 rad, its face from 2 d outside A's to 2 d inside at the ends, gridpoints not
 // matching) is pressed in by 0.01 d per detection up to 1 d. Every kept contact's length may change per
