@@ -18,11 +18,12 @@ import numpy as np
 from plot_load_displacement import loading_histories  # the loading-stage records, one rule for all
 
 
-def analyse(run):
+def analyse(run, histories=None):
     """Counts of one run; "above_to_peak" counts only the samples up to the travel of the summary's
     peak (displacement_at_peak_mm): events there make the peak itself suspect, events after it are in
-    the collapse."""
-    summ, disp, load, extra = loading_histories(run, ("unbalanced_ratio",))
+    the collapse. `histories`: the run's loading_histories(run, names with "unbalanced_ratio") when
+    the caller has read them already."""
+    summ, disp, load, extra = histories if histories is not None else loading_histories(run, ("unbalanced_ratio",))
     sel = disp > 0.1
     u, p, r = disp[sel], load[sel], extra["unbalanced_ratio"][sel]
     if u.size < 10:

@@ -20,7 +20,8 @@ PAPER_KN = 219.0
 
 def loading_histories(run_dir, names=()):
     """(summary, displacement mm, load kN, {name: history}) over the last loading stage of a run:
-    the records after the steps of the stages before it. `names`: further histories to select."""
+    the records after the steps of the stages before it. `names`: further histories to select; those
+    the file lacks are left out of the dict (a caller that needs one gets its KeyError there)."""
     run_dir = pathlib.Path(run_dir)
     summ = json.loads((run_dir / "summary.json").read_text())
     with h5py.File(run_dir / "results.h5", "r") as f:
@@ -28,7 +29,7 @@ def loading_histories(run_dir, names=()):
         step = h["step"][()]
         load = h["platen_reaction"][()] * 1e-3
         uy = h["platen_uy"][()]
-        extra = {n: h[n][()] for n in names}
+        extra = {n: h[n][()] for n in names if n in h}
     # The loading stage is the last stage; its steps follow those of the stages before it. A run stopped
     # inside a stage (interrupted, failed) lists only the stages it completed, whose steps then fall
     # short of the run's: its records past all of them are the running stage's.

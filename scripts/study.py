@@ -447,16 +447,36 @@ def near_platen(hs, xp, tol):
     return xp is not None and any(abs(h["x_m"] - xp) <= tol for h in hs)
 
 
-def quasi_static_columns(run_dir):
+# The histories the gather reads of a run besides platen load and travel: the unbalanced-force ratio
+# (quasi_static_columns) and the energy budget (energy_to_peak_columns).
+ENERGY_HISTORIES = ("energy_contact_strain", "energy_contact_slip", "energy_contact_release", "energy_contact_work",
+                    "energy_body_work", "energy_boundary_work")
+GATHER_HISTORIES = ("unbalanced_ratio",) + ENERGY_HISTORIES
+_READ_THEM = object()  # default of the column functions: read the run's histories yourself
+
+
+def run_histories(run_dir):
+    """The loading-stage histories of a run that the gather's columns use, read once
+    (plot_load_displacement.loading_histories); None without h5py or a readable results.h5."""
+    try:
+        import plot_load_displacement as pld
+        return pld.loading_histories(run_dir, GATHER_HISTORIES)
+    except (ImportError, OSError, KeyError, ValueError):
+        return None
+
+
+def quasi_static_columns(run_dir, hist=_READ_THEM):
     """Whether a run's loading stage stayed quasi-static, by scripts/load_impulses.py: its load samples
     above 1.15x the mean over the 1 mm of travel around them (none on a quasi-static run; the criterion
     of the Voronoi regression ctest), the largest such ratio, and the events in which the
     unbalanced-force ratio rose through 0.5. A run that leaves the quasi-static regime still has a
     smoothed peak, but it is not a static capacity (docs/validation.md, "Honest notes"). All None
     without h5py, without the ratio history or without a loading stage past 0.1 mm."""
+    if hist is _READ_THEM:
+        hist = run_histories(run_dir)
     try:
         import load_impulses
-        a = load_impulses.analyse(run_dir)
+        a = load_impulses.analyse(run_dir, hist) if hist is not None else None
     except (ImportError, OSError, KeyError, ValueError):
         a = None
     if a is None:
@@ -468,17 +488,17 @@ def quasi_static_columns(run_dir):
                 largest_over_1mm_mean=a["largest"], ratio_events=a["events"])
 
 
-def secant_stiffness(run_dir, a_mm=1.0, b_mm=5.0, half_mm=0.25):
+def secant_stiffness(run_dir, a_mm=1.0, b_mm=5.0, half_mm=0.25, hist=_READ_THEM):
     """Secant stiffness (kN/mm) of a run's load-displacement curve between a_mm and b_mm of platen
     travel in its loading stage, loads averaged over +-half_mm (the chatter of a Voronoi fill). The
     paper's "the smaller the Voronoi cells, the less stiff the bridge" (section 4.2.2, Fig 17) is read
     on it. None without h5py or without a curve reaching b_mm."""
-    try:
-        import numpy as np
-        import plot_load_displacement as pld
-        _, disp, load, _ = pld.loading_histories(run_dir)
-    except (ImportError, OSError, KeyError, ValueError):
+    if hist is _READ_THEM:
+        hist = run_histories(run_dir)
+    if hist is None:
         return None
+    import numpy as np
+    _, disp, load, _ = hist
     if not disp.size:
         return None
     travel = disp - disp[0]
@@ -505,7 +525,7 @@ def energy_columns(summary):
                 contact_generated_share=(gen / supplied) if gen is not None and supplied > 0 else None)
 
 
-def energy_to_peak_columns(run_dir, summary):
+def energy_to_peak_columns(run_dir, summary, hist=_READ_THEM):
     """The energy the contact model created up to the peak (J/m) and that over the work supplied up to
     then, from the budget's histories at the last record at or before the peak's travel: the part of
     contact_generated that can have raised the peak (the rest is in the collapse). None without the
@@ -514,14 +534,12 @@ def energy_to_peak_columns(run_dir, summary):
     peak_mm = summary.get("displacement_at_peak_mm")
     if peak_mm is None or (summary.get("energy_J_per_m") or {}).get("from_step", -1) != 0:
         return none
-    names = ("energy_contact_strain", "energy_contact_slip", "energy_contact_release", "energy_contact_work",
-             "energy_body_work", "energy_boundary_work")
-    try:
-        import numpy as np
-        import plot_load_displacement as pld
-        _, disp, _, h = pld.loading_histories(run_dir, names)
-    except (ImportError, OSError, KeyError, ValueError):
+    if hist is _READ_THEM:
+        hist = run_histories(run_dir)
+    if hist is None or any(n not in hist[3] for n in ENERGY_HISTORIES):
         return none
+    import numpy as np
+    _, disp, _, h = hist
     at = np.flatnonzero(disp <= peak_mm + 1e-9)
     if not at.size:
         return none
@@ -552,6 +570,7 @@ def gather(study, cases, sdir, args):
             hp = s.get("hinges_at_peak", [])
             peak = s.get("peak_load_kN")
             reg = s.get("contacts_by_region", {})
+            hist = run_histories(d / "run")  # one read of results.h5 for the three columns below
             row.update(
                 status=s.get("status"), peak_load_kN=peak, displacement_at_peak_mm=s.get("displacement_at_peak_mm"),
                 vs_experiment_pct=(100 * (peak / EXPERIMENT_KN - 1)) if peak else None,
@@ -567,9 +586,9 @@ def gather(study, cases, sdir, args):
                 max_overlap_at_peak_over_rounding=s.get("max_overlap_at_peak_over_rounding"),
                 remaps=s.get("remaps"),
                 **energy_columns(s),
-                **energy_to_peak_columns(d / "run", s),
-                stiffness_1_5mm_kN_per_mm=secant_stiffness(d / "run"),
-                **quasi_static_columns(d / "run"),
+                **energy_to_peak_columns(d / "run", s, hist),
+                stiffness_1_5mm_kN_per_mm=secant_stiffness(d / "run", hist=hist),
+                **quasi_static_columns(d / "run", hist),
                 zones=s.get("zones"), steps=s.get("steps"), ranks=s.get("ranks"), wall_time_s=s.get("wall_time_s"))
         rows.append(row)
     keys = []
