@@ -529,6 +529,17 @@ DetectionReport detect_contacts_with_cell(Model& m, bool initial, double cell_si
       const bool ri = rounded_at_rest(f.ka), rj = rounded_at_rest(found[j].ka);
       const bool keep_i = ri != rj ? ri : f.key_corner < found[j].key_corner;
       const std::size_t keep = keep_i ? i : static_cast<std::size_t>(j), drop = keep_i ? static_cast<std::size_t>(j) : i;
+      // ... and not a takeover across a gap: a keeper without a contact of its own at the last detection
+      // takes over its twin's history (below), forces included, which is continuous only while the two
+      // stand at one point. Where their gaps differ by more than d they do not (a junction: the twin
+      // 1.3 d inside A, the keeper 0.9 d off B), and the taken-over force met the keeper's open gap:
+      // released at once, the twin's spring energy and more lost (the trapezoid over the jump). At the
+      // keeper's gap swinging about d that repeated at every re-detection: -455 J/m on model 3 at 50 cm,
+      // seed 2 (session 18, docs/validation.md 4.0o). The two stay separate contacts, each with its own
+      // history, as a split pair does.
+      if (!initial && find_old(found[keep].key_corner, found[keep].key_block) < 0 &&
+          find_old(found[drop].key_corner, found[drop].key_block) >= 0 && std::abs(f.g.gap - found[j].g.gap) > d)
+        continue;
       absorbed[drop] = 1;
       length[keep] += length[drop];
       twin_of[keep] = found[drop].key_corner;

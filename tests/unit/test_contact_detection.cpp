@@ -7,7 +7,10 @@
 #include <algorithm>
 #include <array>
 #include <cmath>
+#include <fstream>
 #include <map>
+#include <sstream>
+#include <string>
 #include <random>
 #include <tuple>
 #include <vector>
@@ -482,6 +485,82 @@ TEST(ContactDetection, TwinPairStaysOneContactWhileItsOverlapSwingsAcrossD) {
   translate(m, B, -2.5 * d, 0);
   r = detect_contacts(m, false);
   EXPECT_EQ(r.contacts, 3);
+}
+
+// A twin pair whose two corners no longer stand at one point: two cells of the model-3 case at 50 cm
+// (seed 2) at a junction, at two consecutive re-detections (tests/unit/data/twin-junction-50cm.txt).
+// Cell 55's corner Q (gid 1988) lies 1.45 d inside cell 54; cell 54's corner P (gid 1901), matched with
+// Q at rest and the pair's keeper, is 0.9 d off cell 55. P's contact was deleted at the first (its gap
+// beyond d) while Q's, a split twin, pushed. At the second a merge let P take over Q's history, force
+// included, at P's open gap: the force was released at once with Q's spring energy and more, and the
+// pair split and merged again at every re-detection while P's gap swung about d: -455 J/m on that run
+// (session 18). Where the two gaps differ by more than d the pair stays two contacts; Q keeps its force.
+TEST(ContactDetection, TwinKeeperDoesNotTakeOverAForceAcrossAGapDifferenceBeyondD) {
+  std::ifstream in(std::string(ARCHDEM_SOURCE_DIR) + "/tests/unit/data/twin-junction-50cm.txt");
+  ASSERT_TRUE(in) << "tests/unit/data/twin-junction-50cm.txt";
+  Model m = empty_model(0.0022);  // the case's rounding length
+  const double d = m.rounding;
+  std::vector<std::array<double, 4>> later;  // per gridpoint: x1 y1 x2 y2
+  std::string line;
+  while (std::getline(in, line)) {
+    if (line.empty() || line[0] == '#') continue;
+    std::istringstream head(line);
+    std::string word;
+    long block_gid = 0, n = 0;
+    head >> word >> block_gid >> n;
+    ASSERT_EQ(word, "block");
+    std::vector<Pt> ring;
+    std::vector<GlobalId> gids;
+    for (long k = 0; k < n; ++k) {
+      long gid = 0;
+      double x0, y0, x1, y1, x2, y2;
+      in >> gid >> x0 >> y0 >> x1 >> y1 >> x2 >> y2;
+      ring.push_back({x0, y0});
+      gids.push_back(gid);
+      later.push_back({x1, y1, x2, y2});
+    }
+    std::getline(in, line);
+    const Index b = add_block(m, ring);
+    m.blocks.gid[b] = block_gid;
+    for (long k = 0; k < n; ++k) m.gp.gid[m.blocks.ring_gp[m.blocks.ring_offset[b] + k]] = gids[k];
+  }
+  ASSERT_EQ(m.blocks.size(), 2u);
+  const Index A = 0, B = 1;  // cells 54 and 55
+  auto gp_of = [&](GlobalId gid) {
+    for (std::size_t g = 0; g < m.gp.size(); ++g)
+      if (m.gp.gid[g] == gid) return static_cast<Index>(g);
+    return Index{-1};
+  };
+  const Index P = gp_of(1901), Q = gp_of(1988);
+  ASSERT_GE(P, 0);
+  ASSERT_GE(Q, 0);
+  auto place = [&](int which) {
+    for (std::size_t g = 0; g < m.gp.size(); ++g) {
+      m.gp.x[g] = later[g][2 * which];
+      m.gp.y[g] = later[g][2 * which + 1];
+    }
+  };
+  detect_contacts(m, true);  // at rest: P and Q one contact, kept by P
+  ASSERT_GE(find_contact(m, P, B), 0);
+  ASSERT_LT(find_contact(m, Q, A), 0);
+  place(0);
+  detect_contacts(m, false);
+  ASSERT_LT(find_contact(m, P, B), 0) << "P's gap beyond d";
+  const Index q0 = find_contact(m, Q, A);
+  ASSERT_GE(q0, 0);
+  EXPECT_LT(m.contacts.gap[q0], -d);
+  m.contacts.fn[q0] = 3000.0;  // as it pushed on that run (3.6 kN/m)
+  m.contacts.length[q0] = m.contacts.length_target[q0];
+  place(1);
+  detect_contacts(m, false);
+  const Index p1 = find_contact(m, P, B), q1 = find_contact(m, Q, A);
+  ASSERT_GE(p1, 0) << "P within d of B again";
+  ASSERT_GE(q1, 0) << "Q merged into P, which took over its force";
+  EXPECT_GT(m.contacts.gap[p1] - m.contacts.gap[q1], d);
+  EXPECT_GT(m.contacts.gap[p1], 0.5 * d);
+  EXPECT_EQ(m.contacts.fn[q1], 3000.0);
+  EXPECT_EQ(m.contacts.fn[p1], 0.0);
+  EXPECT_EQ(m.contacts.twin[p1], -1);
 }
 
 // The keeper of a twin pair where a rounded corner meets a flat vertex (a block standing on a bigger
