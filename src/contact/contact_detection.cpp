@@ -172,7 +172,6 @@ DetectionReport detect_contacts_with_cell(Model& m, bool initial, double cell_si
       std::sort(by_gid.begin(), by_gid.end());
     }
     auto raise = [&](Index gp, double extra) {
-      if (gp < 0 || gp >= static_cast<Index>(m.gp.size())) return;
       const Index p = m.blocks.ring_pos[gp];
       if (p >= 0) deeper[p] = std::max(deeper[p], extra);
     };
@@ -249,7 +248,7 @@ DetectionReport detect_contacts_with_cell(Model& m, bool initial, double cell_si
     double ox, oy, tx, ty, nx, ny, half;
     double wnx = 0, wny = 0;  // outward normal of A's other edge at the corner
     bool convex = false;
-    double depth = 0, band_in = 0;  // how deep inside A the band reaches; its inner limit (negative)
+    double depth = 0;  // how deep inside A the band reaches
   };
   auto half_edge = [&](Index g, Index gn, bool g_first) {
     HalfEdge h{};
@@ -293,7 +292,7 @@ DetectionReport detect_contacts_with_cell(Model& m, bool initial, double cell_si
       if (a > b) std::swap(a, b);
       return {a, b};
     };
-    const Interval band = range(n0, n1, h.band_in, band_out);
+    const Interval band = range(n0, n1, -h.depth - tol, band_out);
     lo = std::max(lo, band.first);
     hi = std::min(hi, band.second);
     if (!(hi > lo)) return;
@@ -357,7 +356,6 @@ DetectionReport detect_contacts_with_cell(Model& m, bool initial, double cell_si
     const double bx = m.gp.x[gn] - m.gp.x[f.corner], by = m.gp.y[gn] - m.gp.y[f.corner];
     h.convex = ax * by - ay * bx > 0;
     h.depth = band_depth[2 * static_cast<std::size_t>(&f - found.data()) + side];
-    h.band_in = -h.depth - tol;
     return h;
   };
   for (std::size_t i = 0; i < found.size(); ++i) {
@@ -522,8 +520,9 @@ DetectionReport detect_contacts_with_cell(Model& m, bool initial, double cell_si
       // merged and split at alternate re-detections; its two corners overlap differently (0.75 and 2.65
       // mm on model 3 at 20 cm), so every move of the second tributary length from the one to the other
       // changed the spring energy, and the alternation pumped energy into the joint (session 16).
-      if (!initial && find_old(f.key_corner, f.key_block) >= 0 && find_old(found[j].key_corner, found[j].key_block) >= 0)
-        continue;
+      const bool old_i = find_old(f.key_corner, f.key_block) >= 0;
+      const bool old_j = find_old(found[j].key_corner, found[j].key_block) >= 0;
+      if (!initial && old_i && old_j) continue;
       // A corner rounded at rest touches the other's flat part; the other, a flat or reflex vertex
       // measured as a point, lies d' tan(theta/4) off the rounded corner's arc and would never close.
       const bool ri = rounded_at_rest(f.ka), rj = rounded_at_rest(found[j].ka);
@@ -537,9 +536,8 @@ DetectionReport detect_contacts_with_cell(Model& m, bool initial, double cell_si
       // keeper's gap swinging about d that repeated at every re-detection: -455 J/m on model 3 at 50 cm,
       // seed 2 (session 18, docs/validation.md 4.0o). The two stay separate contacts, each with its own
       // history, as a split pair does.
-      if (!initial && find_old(found[keep].key_corner, found[keep].key_block) < 0 &&
-          find_old(found[drop].key_corner, found[drop].key_block) >= 0 && std::abs(f.g.gap - found[j].g.gap) > d)
-        continue;
+      const bool old_keep = keep_i ? old_i : old_j, old_drop = keep_i ? old_j : old_i;
+      if (!initial && !old_keep && old_drop && std::abs(f.g.gap - found[j].g.gap) > d) continue;
       absorbed[drop] = 1;
       length[keep] += length[drop];
       twin_of[keep] = found[drop].key_corner;
