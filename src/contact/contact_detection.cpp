@@ -534,7 +534,7 @@ DetectionReport detect_contacts_with_cell(Model& m, bool initial, double cell_si
       // 1.3 d inside A, the keeper 0.9 d off B), and the taken-over force met the keeper's open gap:
       // released at once, the twin's spring energy and more lost (the trapezoid over the jump). At the
       // keeper's gap swinging about d that repeated at every re-detection: -455 J/m on model 3 at 50 cm,
-      // seed 2 (session 18, docs/validation.md 4.0o). The two stay separate contacts, each with its own
+      // seed 2 (session 18, docs/validation-history.md 4.0o). The two stay separate contacts, each with its own
       // history, as a split pair does.
       const bool old_keep = keep_i ? old_i : old_j, old_drop = keep_i ? old_j : old_i;
       if (!initial && !old_keep && old_drop && std::abs(f.g.gap - found[j].g.gap) > d) continue;

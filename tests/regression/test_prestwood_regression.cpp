@@ -219,7 +219,7 @@ TEST(Prestwood, CoarseCollapseLoadAndMechanism) {
   // budget (spring energy + slip + release - work absorbed) is slightly negative, -12.0 J/m of 1377 J/m
   // supplied (-0.9 %): contacts that close within one step miss part of their spring's work by the
   // trapezoidal rule. 2 % either way: the contact defects the budget has found create 12-240 % (the
-  // elastic Voronoi cases of docs/validation.md sections 4.0k-4.0l).
+  // elastic Voronoi cases of docs/validation-history.md sections 4.0k-4.0l).
   EXPECT_NEAR(contact_energy_share(json), 0.0, 0.02);
   const double smoothed = smoothed_peak_kN(load, uy, first, 1e-3);
   EXPECT_NEAR(smoothed, kReferenceSmoothedPeakKN, kSmoothedTolerance * kReferenceSmoothedPeakKN);
@@ -325,7 +325,7 @@ TEST(Prestwood, VoronoiFillCollapseWithoutImpulses) {
   // work supplied. Negative is the work that contacts closing within one step miss by the trapezoidal
   // rule, more at deeper overlaps (-1.1 % in the block case at 0.04 d, here 2.7 d): down to -5 %.
   // Positive is the contact model creating energy: +16 % on this case before session 16, 12-240 % on
-  // the elastic Voronoi cases of docs/validation.md section 4.0l; 2 % is the block case's band.
+  // the elastic Voronoi cases of docs/validation-history.md section 4.0l; 2 % is the block case's band.
   const double share = contact_energy_share(json);
   EXPECT_LT(share, 0.02) << "the contacts created " << 100 * share << " % of the work supplied";
   EXPECT_GT(share, -0.05) << "the contacts lost " << -100 * share << " % of the work supplied";
