@@ -7,8 +7,28 @@ set(CMAKE_CXX_EXTENSIONS OFF)
 if(NOT CMAKE_BUILD_TYPE)
   set(CMAKE_BUILD_TYPE Release CACHE STRING "Build type" FORCE)
 endif()
-# -O2 without -ffast-math: the step must give the same bits on every rank count (docs/parallel.md).
-set(CMAKE_CXX_FLAGS_RELEASE "-O2 -DNDEBUG")
+# -O3 without -ffast-math: the step must give the same bits on every rank count (docs/parallel.md).
+# -ffp-contract=off: no fused multiply-adds, so every instruction set gives the same bits (an FMA
+# rounds once where a multiply then an add rounds twice); -O3 and x86-64-v3 only change how the same
+# IEEE operations are scheduled and vectorised (docs/performance.md, "Session 20").
+set(CMAKE_CXX_FLAGS_RELEASE "-O3 -DNDEBUG")
+add_compile_options(-ffp-contract=off)
+# x86-64-v3 (AVX2, FMA, BMI2; 2013 on) when the building machine runs it: 5-8 % faster steps on the
+# Prestwood cases (wider vector loads and stores, more registers). ARCHDEM_ARCH=baseline for a binary
+# that must run on older x86-64, =x86-64-v3 to force it, =auto (default) to ask the building CPU.
+set(ARCHDEM_ARCH "auto" CACHE STRING "auto | baseline | x86-64-v3")
+if(ARCHDEM_ARCH STREQUAL "auto" AND CMAKE_SYSTEM_PROCESSOR MATCHES "x86_64|AMD64" AND NOT ARCHDEM_FUZZ)
+  include(CheckCXXSourceRuns)
+  set(CMAKE_REQUIRED_FLAGS "-march=x86-64-v3")
+  check_cxx_source_runs("int main() { __builtin_cpu_init(); return __builtin_cpu_supports(\"x86-64-v3\") ? 0 : 1; }"
+                        ARCHDEM_HOST_X86_64_V3)
+  unset(CMAKE_REQUIRED_FLAGS)
+  if(ARCHDEM_HOST_X86_64_V3)
+    add_compile_options(-march=x86-64-v3)
+  endif()
+elseif(ARCHDEM_ARCH STREQUAL "x86-64-v3")
+  add_compile_options(-march=x86-64-v3)
+endif()
 set(CMAKE_EXPORT_COMPILE_COMMANDS ON)
 
 option(ARCHDEM_SANITIZE "Build with AddressSanitizer and UndefinedBehaviorSanitizer" OFF)
