@@ -5,6 +5,7 @@
 
 #include "archdem/kernels.hpp"
 #include "archdem/zone_law.hpp"
+#include "physics/mohr_coulomb_trial.hpp"
 
 namespace archdem {
 
@@ -125,6 +126,13 @@ void zone_stress_and_forces(Model& m, double dt, std::span<double> fmag, ZoneFor
       st.yy += lambda_vol + k.two_g * de.yy;
       st.xy += k.two_g * de.xy;
       st.zz += lambda_vol;
+    } else if (k.law == ZoneLaw::MohrCoulomb) {
+      // Trial and yield test inline (the backfill's zones are mostly elastic), the return out of line.
+      detail::MohrCoulombTrial tr;
+      if (detail::mohr_coulomb_trial(k, de, st, tr))
+        st = tr.t;
+      else
+        now = detail::mohr_coulomb_return(k, tr, st);
     } else {
       now = zone_law(k, de, st);
     }

@@ -14,6 +14,7 @@
 #include "archdem/model.hpp"
 #include "archdem/types.hpp"
 #include "archdem/zone_law.hpp"
+#include "physics/mohr_coulomb_trial.hpp"
 
 namespace archdem {
 
@@ -132,6 +133,7 @@ bool solve_small(int n, double a[3][3], double b[3], double x[3]) {
 // Returns false if the active planes are dependent; on success writes v and lambda.
 bool return_to_planes(const MohrCoulombConstants& k, const Vec3& v_trial, const int* active, int n,
                       Vec3& v, double lambda[3]) {
+  if (n < 1 || n > 3) return false;  // never: at most three planes meet (and the compiler can see it)
   Plane planes[3];
   Vec3 d_flow[3];
   for (int j = 0; j < n; ++j) {
@@ -187,42 +189,21 @@ std::uint8_t zone_mohr_coulomb(const ZoneMaterial& m, const StrainIncrement& de,
 namespace detail {
 
 std::uint8_t mohr_coulomb_update(const ZoneLawConstants& k, const StrainIncrement& de, Stress2D& s) {
-  // 1. Elastic trial (same increment as zone_elastic).
-  const double lambda_lame = k.alpha2;  // K - 2G/3 is the Lame constant lambda
-  const double lambda_vol = lambda_lame * (de.xx + de.yy);
-  Stress2D t;
-  t.xx = s.xx + lambda_vol + k.two_shear * de.xx;
-  t.yy = s.yy + lambda_vol + k.two_shear * de.yy;
-  t.xy = s.xy + k.two_shear * de.xy;
-  t.zz = s.zz + lambda_vol;
-
-  // 2. Principal stresses of the in-plane pair (a <= b) and their direction; szz is the third.
-  const double centre = 0.5 * (t.xx + t.yy);
-  const double half_diff = 0.5 * (t.xx - t.yy);
-  // sqrt, not hypot: stresses are far from overflow and hypot's care costs a library call per zone.
-  const double radius = std::sqrt(half_diff * half_diff + t.xy * t.xy);
-  const Vec3 v_trial{centre - radius, centre + radius, t.zz};  // identities: 0 = a, 1 = b, 2 = zz
-
-  // Sorted positions: minor (s1) and major (s3) identity.
-  auto minor_major = [](const Vec3& v, int& minor, int& major) {
-    minor = 0;
-    major = 0;
-    for (int i = 1; i < 3; ++i) {
-      if (v[i] < v[minor]) minor = i;
-      if (v[i] > v[major]) major = i;
-    }
-    if (minor == major) major = (minor + 1) % 3;  // all equal: any distinct pair
-  };
-  int i1, i3;
-  minor_major(v_trial, i1, i3);
-  const double s1 = v_trial[i1], s3 = v_trial[i3];
-  const double f_shear = s3 * k.n_phi - k.two_c_sqrt_nphi - s1;
-  const double f_tension = s3 - k.sigma_t;
-
-  if (f_shear <= 0.0 && f_tension <= 0.0) {  // 3. elastic
-    s = t;
+  // 1–3. Elastic trial, principal stresses, yield test (mohr_coulomb_trial.hpp).
+  MohrCoulombTrial tr;
+  if (mohr_coulomb_trial(k, de, s, tr)) {
+    s = tr.t;
     return kZoneElastic;
   }
+  return mohr_coulomb_return(k, tr, s);
+}
+
+std::uint8_t mohr_coulomb_return(const ZoneLawConstants& k, const MohrCoulombTrial& tr, Stress2D& s) {
+  const Stress2D& t = tr.t;
+  const double half_diff = tr.half_diff, radius = tr.radius;
+  const Vec3& v_trial = tr.v;
+  const int i1 = tr.i1, i3 = tr.i3;
+  const double s1 = v_trial[i1], s3 = v_trial[i3];
 
   // Direction of the major in-plane stress b (any, if radius = 0), for rotating back; only here, past
   // the elastic exit, because its two divisions cost as much as the rest of an elastic zone.
