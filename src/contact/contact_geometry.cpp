@@ -103,7 +103,7 @@ inline void vertex_normal(double n0x, double n0y, double n1x, double n1y, double
       c.nx = wx / rho;
       c.ny = wy / rho;
     } else {
-      vertex_normal(v.n0x, v.n0y, v.n1x, v.n1y, c.nx, c.ny);  // not stored for rounded vertices
+      vertex_normal(v.n0x, v.n0y, v.n1x, v.n1y, c.nx, c.ny);  // not stored (Vertex)
     }
     c.cx = v.cx;
     c.cy = v.cy;
@@ -120,9 +120,11 @@ inline void vertex_normal(double n0x, double n0y, double n1x, double n1y, double
     c.k = k;
     c.kind = Feature::Vertex;
     c.dist = std::sqrt(q2);
-    c.gap = (px - v.x) * v.nx + (py - v.y) * v.ny;
-    c.nx = v.nx;
-    c.ny = v.ny;
+    // The vertex normal only here, past the distance test: most unrounded vertices (the flat ones
+    // along a mesh edge) never get this far, and its square root and division were a fifth of the
+    // roundings' time.
+    vertex_normal(v.n0x, v.n0y, v.n1x, v.n1y, c.nx, c.ny);
+    c.gap = (px - v.x) * c.nx + (py - v.y) * c.ny;
     c.cx = v.x;
     c.cy = v.y;
     offer(best, c, max_dist);
@@ -133,36 +135,33 @@ inline void vertex_normal(double n0x, double n0y, double n1x, double n1y, double
 
 namespace {
 
-// Rounding of vertex k (0 <= k < ring size) of block b into v; every field is written (v may hold an
-// older rounding: the per-step cache reuses its slots).
-void round_vertex(const Model& m, Index b, Index k, double d, Vertex& v) {
-  // Computed in locals and stored once at the end: v may alias nothing the compiler can prove, so
-  // every store to it would otherwise force reloads of the positions.
-  const double* X = m.gp.x.data();
-  const double* Y = m.gp.y.data();
-  const Index off = m.blocks.ring_offset[b], n = m.blocks.ring_offset[b + 1] - off;
-  const Index* ring = m.blocks.ring_gp.data() + off;
-  const Index gp = ring[k], gprev = ring[k == 0 ? n - 1 : k - 1], gnext = ring[k + 1 == n ? 0 : k + 1];
-  const double x = X[gp], y = Y[gp];
-  const double ax = x - X[gprev], ay = y - Y[gprev];
-  const double bx = X[gnext] - x, by = Y[gnext] - y;
-  const double l0 = std::sqrt(ax * ax + ay * ay);
-  const double l1 = std::sqrt(bx * bx + by * by);
-  double n0x = 0.0, n0y = 0.0, n1x = 0.0, n1y = 0.0, t1x = 0.0, t1y = 0.0;
-  // One division per edge, then products: this runs for every boundary vertex near a contact every
-  // step, and a division costs several multiplications.
-  if (l0 > 0) {
-    const double inv0 = 1.0 / l0;
-    n0x = ay * inv0;
-    n0y = -ax * inv0;
+// Length and unit direction of a ring edge (e = end - start): one square root and one division
+// (then products: a division costs several multiplications). Zero direction for a zero-length edge.
+struct EdgeDir {
+  double l = 0, tx = 0, ty = 0;
+};
+[[gnu::always_inline]] inline EdgeDir edge_dir(double ex, double ey) {
+  EdgeDir e;
+  e.l = std::sqrt(ex * ex + ey * ey);
+  if (e.l > 0) {
+    const double inv = 1.0 / e.l;
+    e.tx = ex * inv;
+    e.ty = ey * inv;
   }
-  if (l1 > 0) {
-    const double inv1 = 1.0 / l1;
-    t1x = bx * inv1;
-    t1y = by * inv1;
-    n1x = t1y;
-    n1y = -t1x;
-  }
+  return e;
+}
+
+// Rounding of the vertex at (x, y) between its incoming and outgoing edges into v; every field is
+// written (v may hold an older rounding: the per-step cache reuses its slots). Computed in locals and
+// stored once at the end: v may alias nothing the compiler can prove, so every store to it would
+// otherwise force reloads.
+[[gnu::always_inline]] inline void finish_vertex(double x, double y, const EdgeDir& in, const EdgeDir& out, double d,
+                                                 Vertex& v) {
+  const double l0 = in.l, l1 = out.l;
+  // Outward normals of a counter-clockwise ring: the direction turned clockwise.
+  double n0x = in.ty, n0y = -in.tx;
+  const double t1x = out.tx, t1y = out.ty;
+  double n1x = t1y, n1y = -t1x;
   if (!(l0 > 0)) {
     n0x = n1x;
     n0y = n1y;
@@ -189,18 +188,14 @@ void round_vertex(const Model& m, Index b, Index k, double d, Vertex& v) {
       cy = y + dt * t1y - r * n1y;
     }
   }
-  // The vertex normal is the feature normal of an unrounded vertex only (and of the centre of a
-  // degenerate arc, vertex_normal there): a rounded vertex skips its square root and division.
-  double nx = 0.0, ny = 0.0;
-  if (!rounded) vertex_normal(n0x, n0y, n1x, n1y, nx, ny);
+  // The vertex normal (of an unrounded vertex, or of the centre of a degenerate arc) is not stored:
+  // consider_vertex computes it from n0 and n1 for the few candidates that need it.
   v.x = x;
   v.y = y;
   v.n0x = n0x;
   v.n0y = n0y;
   v.n1x = n1x;
   v.n1y = n1y;
-  v.nx = nx;
-  v.ny = ny;
   v.l0 = l0;
   v.l1 = l1;
   v.t1x = t1x;
@@ -210,6 +205,35 @@ void round_vertex(const Model& m, Index b, Index k, double d, Vertex& v) {
   v.cx = cx;
   v.cy = cy;
   v.r = r;
+}
+
+// Rounding of vertex k (0 <= k < ring size) of block b into v.
+void round_vertex(const Model& m, Index b, Index k, double d, Vertex& v) {
+  const double* X = m.gp.x.data();
+  const double* Y = m.gp.y.data();
+  const Index off = m.blocks.ring_offset[b], n = m.blocks.ring_offset[b + 1] - off;
+  const Index* ring = m.blocks.ring_gp.data() + off;
+  const Index gp = ring[k], gprev = ring[k == 0 ? n - 1 : k - 1], gnext = ring[k + 1 == n ? 0 : k + 1];
+  const double x = X[gp], y = Y[gp];
+  finish_vertex(x, y, edge_dir(x - X[gprev], y - Y[gprev]), edge_dir(X[gnext] - x, Y[gnext] - y), d, v);
+}
+
+// Roundings of every vertex of block b's ring into out[0 .. n): each edge's length and direction
+// once (round_vertex computes each edge twice, for both its end vertices), the vertices after; the same
+// operations on the same numbers as round_vertex, so the same bits.
+void round_ring(const Model& m, Index b, double d, Vertex* out) {
+  const double* X = m.gp.x.data();
+  const double* Y = m.gp.y.data();
+  const Index off = m.blocks.ring_offset[b], n = m.blocks.ring_offset[b + 1] - off;
+  const Index* ring = m.blocks.ring_gp.data() + off;
+  static thread_local std::vector<EdgeDir> edge;  // grows to the longest ring, then no allocation
+  if (edge.size() < static_cast<std::size_t>(n)) edge.resize(static_cast<std::size_t>(n));
+  for (Index k = 0; k < n; ++k) {
+    const Index g0 = ring[k], g1 = ring[k + 1 == n ? 0 : k + 1];
+    edge[k] = edge_dir(X[g1] - X[g0], Y[g1] - Y[g0]);
+  }
+  for (Index k = 0; k < n; ++k)
+    finish_vertex(X[ring[k]], Y[ring[k]], edge[k == 0 ? n - 1 : k - 1], edge[k], d, out[k]);
 }
 
 }  // namespace
@@ -690,6 +714,8 @@ struct RoundingCache {
   std::vector<contact::Vertex> vertex;
   std::vector<std::uint64_t> stamp;
   std::uint64_t call = 0;
+  std::vector<std::uint64_t> block_stamp;  // call in which a block's whole ring was rounded
+  std::vector<Index> blocks;               // the blocks of this call's awake contacts
 };
 
 }  // namespace
@@ -740,6 +766,27 @@ void update_geometry(Model& m, double travel) {
   auto vertex = [&](Index blk, Index k) -> const Vertex& {
     return vertex_at(blk, wrap(k, ring_offset[blk + 1] - ring_offset[blk]));
   };
+  // Round the whole rings of the awake contacts' blocks first, in one loop of independent vertices,
+  // rather than each vertex on first use inside a search: there every rounding (two square roots and
+  // up to three divisions in a chain) stalled the search waiting for it, here the vertices overlap.
+  // A Voronoi cell's contacts surround it, so nearly every vertex of a touched ring is used anyway.
+  // Same function, same positions: the same bits as the lazy path, which still serves the rest.
+  if (cache.block_stamp.size() < m.blocks.size()) cache.block_stamp.assign(m.blocks.size(), 0);
+  cache.blocks.clear();
+  for (std::size_t i = 0; i < c.size(); ++i) {
+    if constexpr (kSleep)
+      if (c.wake[i] > travel) continue;
+    for (const Index blk : {c.block_a[i], c.block_b[i]}) {
+      if (cache.block_stamp[blk] == call) continue;
+      cache.block_stamp[blk] = call;
+      cache.blocks.push_back(blk);
+    }
+  }
+  for (const Index blk : cache.blocks) {
+    const Index off = ring_offset[blk], n = ring_offset[blk + 1] - off;
+    round_ring(m, blk, d, cache.vertex.data() + off);
+    std::fill(cache.stamp.begin() + off, cache.stamp.begin() + off + n, call);
+  }
   for (std::size_t i = 0; i < c.size(); ++i) {
     if constexpr (kSleep)
       if (c.wake[i] > travel) continue;  // open, and still certainly open (no force either way)

@@ -20,7 +20,6 @@ inline constexpr double kFlatTurn = 1.0 * kPi / 180.0;
 struct Vertex {
   double x = 0, y = 0;                              // position
   double n0x = 0, n0y = 0, n1x = 0, n1y = 0;        // outward normals of incoming / outgoing edge
-  double nx = 0, ny = 0;                            // vertex normal, normalised n0 + n1 (unrounded only; 0 if rounded)
   double l0 = 0, l1 = 0;                            // lengths of incoming / outgoing edge
   double t1x = 0, t1y = 0;                          // unit direction of the outgoing edge
   bool rounded = false;                             // convex, interior angle < 180 deg - kFlatTurn

@@ -136,13 +136,19 @@ TEST(ContactGeometry, RoundingRadiusAndCentreOfAConvexCorner) {
   Model m2 = empty_model(0.3);
   const Index b2 = add_block(m2, {{0, 0}, {0.4, 0}, {0.4, 1}, {0, 1}});
   EXPECT_NEAR(contact::vertex_rounding(m2, b2, 0, 0.3).dt, 0.2, kGeomTol);
-  // A flat vertex (180 deg) is not rounded; its normal is the edge normal.
+  // A flat vertex (180 deg) is not rounded; both its edges' normals (whose normalised sum is its
+  // vertex normal) are the edge normal.
   Model m3 = empty_model(d);
   const Index b3 = add_block(m3, rect(0, 0, 1, 1, {{0.5}}));
   const contact::Vertex f = contact::vertex_rounding(m3, b3, 1, d);
   EXPECT_FALSE(f.rounded);
-  EXPECT_NEAR(f.nx, 0.0, kGeomTol);
-  EXPECT_NEAR(f.ny, -1.0, kGeomTol);
+  EXPECT_NEAR(f.n0x, 0.0, kGeomTol);
+  EXPECT_NEAR(f.n0y, -1.0, kGeomTol);
+  EXPECT_NEAR(f.n1x, 0.0, kGeomTol);
+  EXPECT_NEAR(f.n1y, -1.0, kGeomTol);
+  // A point straight below it (flat parts and vertex tie; either way): the edge normal.
+  const contact::Closest q = contact::closest_feature_window(m3, b3, 1, 0.5, -0.2, d);
+  EXPECT_NEAR(q.ny, -1.0, kGeomTol);
 }
 
 TEST(ContactDetection, CornerEdgeGapAndNormalAreExact) {
