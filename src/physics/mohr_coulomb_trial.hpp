@@ -36,16 +36,18 @@ struct MohrCoulombTrial {
   // sqrt, not hypot: stresses are far from overflow and hypot's care costs a library call per zone.
   tr.radius = std::sqrt(tr.half_diff * tr.half_diff + t.xy * t.xy);
   tr.v = {tr.centre - tr.radius, tr.centre + tr.radius, t.zz};
-  // Sorted positions: minor (s1) and major (s3) identity; all equal: any distinct pair.
-  int minor = 0, major = 0;
-  for (int i = 1; i < 3; ++i) {
-    if (tr.v[i] < tr.v[minor]) minor = i;
-    if (tr.v[i] > tr.v[major]) major = i;
-  }
-  if (minor == major) major = (minor + 1) % 3;
+  // Identities of the minor (s1) and major (s3) stress: the first strict minimum and maximum in the
+  // order a, b, zz, and if all three are equal the pair (a, b). Since a <= b always (centre -+ radius),
+  // that is the two selects below, without the scan's data-dependent loads and branches (a fifth of
+  // the zone kernel's time when it was a loop): minor is zz if zz < a, else a; major is zz if zz > b,
+  // else b, except a when a == b > zz (the scan keeps its first maximum). NaN compares false either way.
+  const double a = tr.v[0], b = tr.v[1], zz = tr.v[2];
+  const int minor = zz < a ? 2 : 0;
+  const int major = zz > b ? 2 : (a == b && zz < a ? 0 : 1);
   tr.i1 = minor;
   tr.i3 = major;
-  const double s1 = tr.v[minor], s3 = tr.v[major];
+  const double s1 = zz < a ? zz : a;
+  const double s3 = zz > b ? zz : b;  // a when major is a: then a == b
   const double f_shear = s3 * k.n_phi - k.two_c_sqrt_nphi - s1;
   const double f_tension = s3 - k.sigma_t;
   return f_shear <= 0.0 && f_tension <= 0.0;
