@@ -196,10 +196,7 @@ struct EdgeDir {
   v.n0y = n0y;
   v.n1x = n1x;
   v.n1y = n1y;
-  v.l0 = l0;
   v.l1 = l1;
-  v.t1x = t1x;
-  v.t1y = t1y;
   v.rounded = rounded;
   v.dt = dt;
   v.cx = cx;
@@ -252,7 +249,7 @@ namespace {
   // v0's outgoing edge is this edge: its length and tangent are the bits a recomputation would give.
   const double len = v0.l1;
   if (!(len > 0)) return;
-  const double tx = v0.t1x, ty = v0.t1y;
+  const double tx = -v0.n1y, ty = v0.n1x;  // exactly the unit direction (n1 = (t1y, -t1x))
   const double s = (px - v0.x) * tx + (py - v0.y) * ty;
   const double s0 = v0.rounded ? v0.dt : 0.0;
   const double s1 = len - (v1.rounded ? v1.dt : 0.0);
@@ -318,8 +315,8 @@ bool corner_geometry(const Model& m, Index a, Index ka, Index b, ClosestTo&& clo
       } else {
         // Tangent point on the incoming edge (P - d' t0, t0 = (-n0y, n0x)) or on the outgoing one.
         const bool incoming = c0 < c1;
-        qx = incoming ? px + va.dt * va.n0y : px + va.dt * va.t1x;
-        qy = incoming ? py - va.dt * va.n0x : py + va.dt * va.t1y;
+        qx = incoming ? px + va.dt * va.n0y : px - va.dt * va.n1y;  // t1 = (-n1y, n1x)
+        qy = incoming ? py - va.dt * va.n0x : py + va.dt * va.n1x;
         c = closest(qx, qy);
       }
       // B's point nearest the arc, q - gap_q n, must be near the corner: the arc of a nearly flat
@@ -711,11 +708,9 @@ namespace {
 // per call of update_contact_geometry (a vertex is shared by the searches of all contacts near it).
 // Indexed by ring position; `stamp` says in which call an entry was computed.
 struct RoundingCache {
-  std::vector<contact::Vertex> vertex;
-  std::vector<std::uint64_t> stamp;
+  std::vector<contact::Vertex> vertex;     // by ring position
+  std::vector<std::uint64_t> block_stamp;  // call in which a block's ring was rounded
   std::uint64_t call = 0;
-  std::vector<std::uint64_t> block_stamp;  // call in which a block's whole ring was rounded
-  std::vector<Index> blocks;               // the blocks of this call's awake contacts
 };
 
 }  // namespace
@@ -745,52 +740,38 @@ void update_geometry(Model& m, double travel) {
   // One cache per thread; it grows only when a model with more boundary vertices comes along.
   static thread_local RoundingCache cache;
   const std::size_t nring = m.blocks.ring_gp.size();
-  if (cache.stamp.size() < nring) {
-    cache.vertex.resize(nring);
-    cache.stamp.assign(nring, 0);
-  }
+  if (cache.vertex.size() < nring) cache.vertex.resize(nring);
+  if (cache.block_stamp.size() < m.blocks.size()) cache.block_stamp.assign(m.blocks.size(), 0);
   const std::uint64_t call = ++cache.call;
   const Index* ring_offset = m.blocks.ring_offset.data();
   const Index* ring_gp = m.blocks.ring_gp.data();
   const double* X = m.gp.x.data();
   const double* Y = m.gp.y.data();
-  // Rounding of vertex kk (already reduced) of block blk, computed at most once per call.
+  // A block's whole ring is rounded when a contact first needs it, in one loop of independent
+  // vertices (round_ring: each edge once), rather than vertex by vertex inside the searches, where
+  // every rounding's chain of square roots and divisions stalled the search. A Voronoi cell's contacts
+  // surround it, so nearly every vertex of a touched ring is used; and rounded just before the
+  // contact that needs it, the ring is still in cache for that contact's searches (the 5 cm cases'
+  // 2 MB of roundings do not fit in L2). Same operations on the same positions: the same bits.
+  auto ensure_ring = [&](Index blk) {
+    if (cache.block_stamp[blk] == call) return;
+    cache.block_stamp[blk] = call;
+    round_ring(m, blk, d, cache.vertex.data() + ring_offset[blk]);
+  };
+  // Rounding of vertex kk (already reduced) of block blk, whose ring ensure_ring has rounded (every
+  // look-up below is of the contact's own two blocks).
   auto vertex_at = [&](Index blk, Index kk) -> const Vertex& {
-    const std::size_t pos = static_cast<std::size_t>(ring_offset[blk] + kk);
-    if (cache.stamp[pos] != call) {
-      round_vertex(m, blk, kk, d, cache.vertex[pos]);
-      cache.stamp[pos] = call;
-    }
-    return cache.vertex[pos];
+    return cache.vertex[static_cast<std::size_t>(ring_offset[blk] + kk)];
   };
   auto vertex = [&](Index blk, Index k) -> const Vertex& {
     return vertex_at(blk, wrap(k, ring_offset[blk + 1] - ring_offset[blk]));
   };
-  // Round the whole rings of the awake contacts' blocks first, in one loop of independent vertices,
-  // rather than each vertex on first use inside a search: there every rounding (two square roots and
-  // up to three divisions in a chain) stalled the search waiting for it, here the vertices overlap.
-  // A Voronoi cell's contacts surround it, so nearly every vertex of a touched ring is used anyway.
-  // Same function, same positions: the same bits as the lazy path, which still serves the rest.
-  if (cache.block_stamp.size() < m.blocks.size()) cache.block_stamp.assign(m.blocks.size(), 0);
-  cache.blocks.clear();
-  for (std::size_t i = 0; i < c.size(); ++i) {
-    if constexpr (kSleep)
-      if (c.wake[i] > travel) continue;
-    for (const Index blk : {c.block_a[i], c.block_b[i]}) {
-      if (cache.block_stamp[blk] == call) continue;
-      cache.block_stamp[blk] = call;
-      cache.blocks.push_back(blk);
-    }
-  }
-  for (const Index blk : cache.blocks) {
-    const Index off = ring_offset[blk], n = ring_offset[blk + 1] - off;
-    round_ring(m, blk, d, cache.vertex.data() + off);
-    std::fill(cache.stamp.begin() + off, cache.stamp.begin() + off + n, call);
-  }
   for (std::size_t i = 0; i < c.size(); ++i) {
     if constexpr (kSleep)
       if (c.wake[i] > travel) continue;  // open, and still certainly open (no force either way)
     const Index a = c.block_a[i], b = c.block_b[i];
+    ensure_ring(a);
+    ensure_ring(b);
     const Index off = ring_offset[b];
     const Index ka = m.blocks.ring_pos[c.corner[i]] - ring_offset[a];
     const Index kb = m.blocks.ring_pos[c.e0[i]] - off;

@@ -17,14 +17,16 @@ namespace archdem::contact {
 // its far-away centre makes corner-corner geometry ill-conditioned.
 inline constexpr double kFlatTurn = 1.0 * kPi / 180.0;
 
+// 96 bytes: the per-step searches read these from the rounding cache, and on the 5 cm cases (22 000
+// boundary vertices) the cache does not fit in a core's L2, so every byte counts. The outgoing edge's
+// unit direction is (-n1y, n1x) wherever it is used (l1 > 0), the incoming edge's length is not used.
 struct Vertex {
   double x = 0, y = 0;                              // position
   double n0x = 0, n0y = 0, n1x = 0, n1y = 0;        // outward normals of incoming / outgoing edge
-  double l0 = 0, l1 = 0;                            // lengths of incoming / outgoing edge
-  double t1x = 0, t1y = 0;                          // unit direction of the outgoing edge
-  bool rounded = false;                             // convex, interior angle < 180 deg - kFlatTurn
+  double l1 = 0;                                    // length of the outgoing edge
   double dt = 0;                                    // tangent distance d' = min(d, l0/2, l1/2)
   double cx = 0, cy = 0, r = 0;                     // arc centre and radius (rounded only)
+  bool rounded = false;                             // convex, interior angle < 180 deg - kFlatTurn
 };
 
 // Rounding of vertex k (local ring index) of block b with rounding length d, at current positions.
