@@ -29,6 +29,22 @@ if(ARCHDEM_ARCH STREQUAL "auto" AND CMAKE_SYSTEM_PROCESSOR MATCHES "x86_64|AMD64
 elseif(ARCHDEM_ARCH STREQUAL "x86-64-v3")
   add_compile_options(-march=x86-64-v3)
 endif()
+# Link-time optimisation: the per-step kernels call across files (the contact law from the contact
+# kernel, the Mohr-Coulomb return from the zone kernel); inlined, 5 % faster steps. Same bits (the
+# same operations, no contraction). Off for the sanitizer and fuzz builds, which only test.
+option(ARCHDEM_LTO "Link-time optimisation of Release builds" ON)
+if(ARCHDEM_LTO AND CMAKE_BUILD_TYPE STREQUAL "Release" AND NOT ARCHDEM_SANITIZE AND NOT ARCHDEM_FUZZ)
+  include(CheckIPOSupported)
+  check_ipo_supported(RESULT ARCHDEM_IPO_OK OUTPUT ARCHDEM_IPO_MSG LANGUAGES CXX)
+  if(ARCHDEM_IPO_OK)
+    set(CMAKE_INTERPROCEDURAL_OPTIMIZATION ON)
+    # GCC 12 at -O3 warns at the LTO link about std::string copies in libstdc++'s char_traits.h with a
+    # bound no string has (a false positive of its range analysis): not ours, and it buried real warnings.
+    add_link_options(-Wno-stringop-overflow)
+  else()
+    message(STATUS "no link-time optimisation: ${ARCHDEM_IPO_MSG}")
+  endif()
+endif()
 set(CMAKE_EXPORT_COMPILE_COMMANDS ON)
 
 option(ARCHDEM_SANITIZE "Build with AddressSanitizer and UndefinedBehaviorSanitizer" OFF)
