@@ -38,9 +38,9 @@ struct MohrCoulombTrial {
   tr.v = {tr.centre - tr.radius, tr.centre + tr.radius, t.zz};
   // Identities of the minor (s1) and major (s3) stress: the first strict minimum and maximum in the
   // order a, b, zz, and if all three are equal the pair (a, b). Since a <= b always (centre -+ radius),
-  // that is the two selects below, without the scan's data-dependent loads and branches (a fifth of
-  // the zone kernel's time when it was a loop): minor is zz if zz < a, else a; major is zz if zz > b,
-  // else b, except a when a == b > zz (the scan keeps its first maximum). NaN compares false either way.
+  // that is the two selects below, without the scan's data-dependent loads and branches: minor is zz
+  // if zz < a, else a; major is zz if zz > b, else b, except a when a == b > zz (the scan keeps its
+  // first maximum). NaN compares false either way.
   const double a = tr.v[0], b = tr.v[1], zz = tr.v[2];
   const int minor = zz < a ? 2 : 0;
   const int major = zz > b ? 2 : (a == b && zz < a ? 0 : 1);

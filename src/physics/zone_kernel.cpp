@@ -83,8 +83,8 @@ void zone_stress_and_forces(Model& m, double dt, std::span<double> fmag, ZoneFor
         ar[g[i]] += t.area;
       }
     }
-    // Branch-free (a gridpoint of no zone divides by 1 and keeps its 0), so the loop vectorises: the
-    // conditional division was a twentieth of the zone kernel.
+    // Branch-free (a gridpoint of no zone divides by 1 and keeps its 0), so that the loop can be
+    // vectorised: a division that depends on a branch cannot be.
     for (std::size_t i = 0; i < p.size(); ++i) {
       const bool has = ar[i] > 0;
       const double q = ev[i] / (has ? ar[i] : 1.0);
