@@ -17,7 +17,7 @@ namespace archdem::contact {
 // its far-away centre makes corner-corner geometry ill-conditioned.
 inline constexpr double kFlatTurn = 1.0 * kPi / 180.0;
 
-// 96 bytes: the per-step searches read these from the rounding cache, and on the 5 cm cases (22 000
+// 96 bytes: the per-step searches read these from the rounding cache, and on the 5 cm cases (17 794
 // boundary vertices) the cache does not fit in a core's L2, so every byte counts. The outgoing edge's
 // unit direction is (-n1y, n1x) wherever it is used (l1 > 0), the incoming edge's length is not used.
 struct Vertex {

@@ -7,6 +7,7 @@
 #include <cmath>
 #include <cstdint>
 
+#include "archdem/model.hpp"  // kZoneElastic
 #include "archdem/zone_law.hpp"
 
 namespace archdem::detail {
@@ -55,5 +56,17 @@ struct MohrCoulombTrial {
 
 // The plastic return from a trial outside the yield surface: writes s, returns the "now" bits.
 std::uint8_t mohr_coulomb_return(const ZoneLawConstants& k, const MohrCoulombTrial& tr, Stress2D& s);
+
+// The Mohr–Coulomb update of stress s by increment de: the trial, and the return if it yields.
+// Returns the "now" bits (kZoneElastic when it stays elastic).
+[[gnu::always_inline]] inline std::uint8_t mohr_coulomb_update(const ZoneLawConstants& k, const StrainIncrement& de,
+                                                              Stress2D& s) {
+  MohrCoulombTrial tr;
+  if (mohr_coulomb_trial(k, de, s, tr)) {
+    s = tr.t;
+    return kZoneElastic;
+  }
+  return mohr_coulomb_return(k, tr, s);
+}
 
 }  // namespace archdem::detail

@@ -5,6 +5,7 @@
 #include "archdem/model.hpp"
 #include "archdem/types.hpp"
 #include "archdem/zone_law.hpp"
+#include "physics/mohr_coulomb_trial.hpp"  // detail::mohr_coulomb_update
 
 namespace archdem {
 
@@ -23,7 +24,6 @@ void check_elastic_material(const ZoneMaterial& m) {
 namespace detail {
 void check_mohr_coulomb_material(const ZoneMaterial& m);                      // zone_mohr_coulomb.cpp
 void mohr_coulomb_constants(const ZoneMaterial& m, ZoneLawConstants& k);     // zone_mohr_coulomb.cpp
-std::uint8_t mohr_coulomb_update(const ZoneLawConstants& k, const StrainIncrement& de, Stress2D& s);
 }  // namespace detail
 
 void check_zone_material(const ZoneMaterial& m) {

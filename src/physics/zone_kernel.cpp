@@ -132,12 +132,9 @@ void zone_stress_and_forces(Model& m, double dt, std::span<double> fmag, ZoneFor
       st.xy += k.two_g * de.xy;
       st.zz += lambda_vol;
     } else if (k.law == ZoneLaw::MohrCoulomb) {
-      // Trial and yield test inline (the backfill's zones are mostly elastic), the return out of line.
-      detail::MohrCoulombTrial tr;
-      if (detail::mohr_coulomb_trial(k, de, st, tr))
-        st = tr.t;
-      else
-        now = detail::mohr_coulomb_return(k, tr, st);
+      // Inline: the trial and yield test here (the backfill's zones are mostly elastic), the return out
+      // of line (mohr_coulomb_trial.hpp).
+      now = detail::mohr_coulomb_update(k, de, st);
     } else {
       now = zone_law(k, de, st);
     }

@@ -174,8 +174,6 @@ void mohr_coulomb_constants(const ZoneMaterial& m, ZoneLawConstants& k) {
   k.cohesion = m.cohesion;
 }
 
-std::uint8_t mohr_coulomb_update(const ZoneLawConstants& k, const StrainIncrement& de, Stress2D& s);
-
 }  // namespace detail
 
 std::uint8_t zone_mohr_coulomb(const ZoneMaterial& m, const StrainIncrement& de, Stress2D& s) {
@@ -187,16 +185,6 @@ std::uint8_t zone_mohr_coulomb(const ZoneMaterial& m, const StrainIncrement& de,
 }
 
 namespace detail {
-
-std::uint8_t mohr_coulomb_update(const ZoneLawConstants& k, const StrainIncrement& de, Stress2D& s) {
-  // 1–3. Elastic trial, principal stresses, yield test (mohr_coulomb_trial.hpp).
-  MohrCoulombTrial tr;
-  if (mohr_coulomb_trial(k, de, s, tr)) {
-    s = tr.t;
-    return kZoneElastic;
-  }
-  return mohr_coulomb_return(k, tr, s);
-}
 
 std::uint8_t mohr_coulomb_return(const ZoneLawConstants& k, const MohrCoulombTrial& tr, Stress2D& s) {
   const Stress2D& t = tr.t;
