@@ -13,21 +13,32 @@ endif()
 # IEEE operations are scheduled and vectorised (docs/performance.md, "Session 20").
 set(CMAKE_CXX_FLAGS_RELEASE "-O3 -DNDEBUG")
 add_compile_options(-ffp-contract=off)
-# x86-64-v3 (AVX2, FMA, BMI2; 2013 on) when the building machine runs it: 5-8 % faster steps on the
-# Prestwood cases (wider vector loads and stores, more registers). ARCHDEM_ARCH=baseline for a binary
-# that must run on older x86-64, =x86-64-v3 to force it, =auto (default) to ask the building CPU.
-set(ARCHDEM_ARCH "auto" CACHE STRING "auto | baseline | x86-64-v3")
+# The widest of x86-64-v4 (AVX-512 F/BW/CD/DQ/VL) and x86-64-v3 (AVX2, FMA, BMI2; 2013 on) that the
+# building machine runs. v3: 5-8 % faster steps on the Prestwood cases (wider vector loads and stores,
+# more registers); v4 on top: 4-8 % (masked loops vectorise, packed double-to-int64 conversions;
+# docs/performance.md "Session 21"). Same bits on all three (no contraction, IEEE square roots and
+# divisions). ARCHDEM_ARCH=baseline for a binary that must run on older x86-64, =x86-64-v3 or
+# =x86-64-v4 to force one, =auto (default) to ask the building CPU.
+set(ARCHDEM_ARCH "auto" CACHE STRING "auto | baseline | x86-64-v3 | x86-64-v4")
 if(ARCHDEM_ARCH STREQUAL "auto" AND CMAKE_SYSTEM_PROCESSOR MATCHES "x86_64|AMD64" AND NOT ARCHDEM_FUZZ)
   include(CheckCXXSourceRuns)
-  set(CMAKE_REQUIRED_FLAGS "-march=x86-64-v3")
-  check_cxx_source_runs("int main() { __builtin_cpu_init(); return __builtin_cpu_supports(\"x86-64-v3\") ? 0 : 1; }"
-                        ARCHDEM_HOST_X86_64_V3)
-  unset(CMAKE_REQUIRED_FLAGS)
-  if(ARCHDEM_HOST_X86_64_V3)
-    add_compile_options(-march=x86-64-v3)
-  endif()
-elseif(ARCHDEM_ARCH STREQUAL "x86-64-v3")
-  add_compile_options(-march=x86-64-v3)
+  foreach(level x86-64-v4 x86-64-v3)
+    string(REPLACE "-" "_" var "ARCHDEM_HOST_${level}")
+    string(TOUPPER "${var}" var)
+    set(CMAKE_REQUIRED_FLAGS "-march=${level}")
+    check_cxx_source_runs("int main() { __builtin_cpu_init(); return __builtin_cpu_supports(\"${level}\") ? 0 : 1; }"
+                          ${var})
+    unset(CMAKE_REQUIRED_FLAGS)
+    if(${var})
+      add_compile_options(-march=${level})
+      message(STATUS "archdem: -march=${level}")
+      break()
+    endif()
+  endforeach()
+elseif(ARCHDEM_ARCH MATCHES "^x86-64-v[34]$")
+  add_compile_options(-march=${ARCHDEM_ARCH})
+elseif(NOT ARCHDEM_ARCH STREQUAL "baseline" AND NOT ARCHDEM_ARCH STREQUAL "auto")
+  message(FATAL_ERROR "ARCHDEM_ARCH must be auto, baseline, x86-64-v3 or x86-64-v4, not '${ARCHDEM_ARCH}'")
 endif()
 # Link-time optimisation: the per-step kernels call across files (the contact law from the contact
 # kernel, the Mohr-Coulomb return from the zone kernel); inlined, 5 % faster steps. Same bits (the
