@@ -13,6 +13,11 @@ endif()
 # IEEE operations are scheduled and vectorised (docs/performance.md, "Session 20").
 set(CMAKE_CXX_FLAGS_RELEASE "-O3 -DNDEBUG")
 add_compile_options(-ffp-contract=off)
+# -fno-trapping-math: nothing here enables or tests floating-point exceptions (NaN and instability are
+# found by value), so the compiler may evaluate both sides of a select; that lets loops with
+# conditions vectorise (the damping sums' exact integer sum, ExactSum::observe_and_add). It changes no
+# value: every operation is still the IEEE one, in the default rounding mode.
+add_compile_options(-fno-trapping-math)
 # The widest of x86-64-v4 (AVX-512 F/BW/CD/DQ/VL) and x86-64-v3 (AVX2, FMA, BMI2; 2013 on) that the
 # building machine runs. v3: 5-8 % faster steps on the Prestwood cases (wider vector loads and stores,
 # more registers); v4 on top: 4-8 % (masked loops vectorise, packed double-to-int64 conversions;

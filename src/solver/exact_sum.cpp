@@ -1,4 +1,5 @@
 #include <algorithm>
+#include <bit>
 #include <cmath>
 #include <stdexcept>
 
@@ -64,16 +65,38 @@ bool ExactSum::finish_bounded(Communicator& comm, std::span<double> out) {
 }
 
 void ExactSum::observe_and_add(int q, std::span<const double> terms) {
-  double amax = amax_[q];
+  // One branch-free pass that the compiler vectorises (the per-step damping sums run it over every
+  // gridpoint): the maximum, the in-range flag and the integer sum. An integer sum does not depend on
+  // the order of its terms, so the vector lanes give the bits of the term-by-term sum. A term out of
+  // the cast's range (or NaN) is summed as 0 here and the pass is redone term by term, where
+  // round_half_away takes llround's path for it.
+  // The maximum of |term| as the maximum of its bit pattern: for doubles >= 0 the integer order of
+  // the bits is the numeric order, and an integer maximum vectorises where a double one may not (it
+  // must keep the scalar select's NaN rule). NaN terms count as 0, i.e. they leave the maximum, as
+  // observe's a > amax_ does.
+  std::int64_t amax_bits = 0;
   const double scale = scale_[q];
-  std::int64_t acc = acc_[q];
+  std::int64_t acc = 0;
+  int out_of_range = 0;
   for (const double term : terms) {
-    const double a = term < 0 ? -term : term;
-    amax = a > amax ? a : amax;
-    acc += round_half_away(term * scale);
+    const double a = std::fabs(term);
+    amax_bits = std::max(amax_bits, a == a ? std::bit_cast<std::int64_t>(a) : std::int64_t{0});
+    const double x = term * scale;
+    const int ok = (x > -9.0e18) & (x < 9.0e18);
+    out_of_range |= ok ^ 1;
+    const double xs = ok ? x : 0.0;
+    // round_half_away_in_range, spelled out as selects
+    const auto i = static_cast<std::int64_t>(xs);
+    const double frac = xs - static_cast<double>(i);
+    acc += i + static_cast<std::int64_t>(frac >= 0.5) - static_cast<std::int64_t>(frac <= -0.5);
   }
-  amax_[q] = amax;
-  acc_[q] = acc;
+  const double amax = std::bit_cast<double>(amax_bits);
+  if (amax > amax_[q]) amax_[q] = amax;
+  if (!out_of_range) {
+    acc_[q] += acc;
+    return;
+  }
+  for (const double term : terms) acc_[q] += round_half_away(term * scale);
 }
 
 void ExactSum::finish(Communicator& comm, std::span<double> out, std::span<std::int64_t> with) {
