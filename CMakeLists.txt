@@ -18,6 +18,9 @@ add_compile_options(-ffp-contract=off)
 # conditions vectorise (the damping sums' exact integer sum, ExactSum::observe_and_add). It changes no
 # value: every operation is still the IEEE one, in the default rounding mode.
 add_compile_options(-fno-trapping-math)
+# -fno-math-errno: nothing reads errno after a math call; with errno a square root is a call on the
+# (never taken) negative path, which keeps every loop with a square root scalar.
+add_compile_options(-fno-math-errno)
 # The widest of x86-64-v4 (AVX-512 F/BW/CD/DQ/VL) and x86-64-v3 (AVX2, FMA, BMI2; 2013 on) that the
 # building machine runs. v3: 5-8 % faster steps on the Prestwood cases (wider vector loads and stores,
 # more registers); v4 on top: 4-8 % (masked loops vectorise, packed double-to-int64 conversions;
@@ -112,6 +115,14 @@ if(ARCHDEM_SANITIZE OR ARCHDEM_FUZZ)
 endif()
 target_link_libraries(archdem PUBLIC MPI::MPI_C ${HDF5_C_LIBRARIES} ${METIS_LIBRARY}
                       PRIVATE Eigen3::Eigen CGAL::CGAL PkgConfig::TOMLPP)
+# CGAL's target adds -frounding-math to every file of the library: its interval arithmetic switches the
+# rounding mode. Only src/geometry/ uses CGAL (when a case is built, never in a step, and CGAL restores
+# the mode), so the other files are compiled for the default rounding mode, the one they run in. Same
+# values; but under -frounding-math a square root depends on the mode, i.e. on global state, and no
+# loop with one vectorises (the ring roundings of the contact update).
+file(GLOB ARCHDEM_CGAL_FREE ${PROJECT_SOURCE_DIR}/src/*/*.cpp)
+list(FILTER ARCHDEM_CGAL_FREE EXCLUDE REGEX "/src/(geometry|app)/")
+set_property(SOURCE ${ARCHDEM_CGAL_FREE} APPEND PROPERTY COMPILE_OPTIONS -fno-rounding-math)
 
 # --- thin executables ---
 foreach(app archdem-mpi archdem-build archdem-bench)
