@@ -1,0 +1,42 @@
+#!/usr/bin/env bash
+# The LAMMPS ratio of issue 6 measured so that the host's drifts cancel (docs/performance.md, "How to
+# rerun"). On a shared host the speed of one core drifts by up to 2x over minutes, which a single
+# LAMMPS run followed by a single archdem run turns into a ratio anywhere in 0.8-1.2. Here the two
+# alternate in rounds of peer, archdem, archdem, peer (each round's mean is then first-order free of
+# a linear drift), and the script prints:
+#   per round: both rates and their ratio;
+#   the median of the round ratios (robust to one disturbed round);
+#   the ratio of the best rates (each code's least-disturbed minute: an idle-machine estimate).
+# Rates: LAMMPS atom + contact updates per wall second of its timed run (scripts/bench_lammps.sh);
+# archdem entity-updates (gridpoints + zones + active contacts) per wall second (archdem-bench).
+# usage: scripts/bench_ratio.sh [ROUNDS] [STEPS] [VARIANT]   (default 5 rounds, 2000 steps,
+#        ep-voronoi-10cm; LAMMPS runs 1000 timed steps)
+set -euo pipefail
+here=$(cd "$(dirname "$0")" && pwd)
+rounds=${1:-5}
+steps=${2:-2000}
+variant=${3:-ep-voronoi-10cm}
+bin=${ARCHDEM_BIN:-$here/../build}
+py=/usr/bin/python3
+work=$(mktemp -d)
+trap 'rm -rf "$work"' EXIT
+"$bin/archdem-build" "$here/../cases/prestwood/prestwood-$variant.toml" -o "$work/case.h5" > /dev/null
+echo "machine: $(nproc) cores, $(grep -m1 'model name' /proc/cpuinfo | cut -d: -f2 | sed 's/^ //'), load $(cut -d' ' -f1-3 /proc/loadavg)"
+echo "prestwood-$variant: archdem-bench $steps steps against LAMMPS 1000 steps, $rounds rounds (peer, archdem, archdem, peer)"
+peer() { "$here/bench_lammps.sh" 1000 | awk '/^lammps_rate/ {print $2}'; }
+mine() { "$bin/archdem-bench" "$work/case.h5" "$steps" | awk '/entity-updates\/s\/core/ {print $NF}'; }
+: > "$work/rates"
+for r in $(seq "$rounds"); do
+  l1=$(peer); a1=$(mine); a2=$(mine); l2=$(peer)
+  echo "$r $l1 $a1 $a2 $l2" >> "$work/rates"
+  $py -c "l=($l1+$l2)/2; a=($a1+$a2)/2; print('  round $r: LAMMPS %.3e  archdem %.3e  ratio %.3f' % (l, a, a / l))"
+done
+$py - "$work/rates" <<'PY'
+import statistics, sys
+rows = [list(map(float, line.split()[1:])) for line in open(sys.argv[1])]
+ratios = [((r[1] + r[2]) / 2) / ((r[0] + r[3]) / 2) for r in rows]
+best_l = max(max(r[0], r[3]) for r in rows)
+best_a = max(max(r[1], r[2]) for r in rows)
+print(f"median round ratio {statistics.median(ratios):.3f} (min {min(ratios):.3f}, max {max(ratios):.3f})")
+print(f"best rates: LAMMPS {best_l:.3e}, archdem {best_a:.3e}: ratio {best_a / best_l:.3f}")
+PY
