@@ -3,6 +3,8 @@
 #include <gtest/gtest.h>
 
 #include <algorithm>
+#include <bit>
+#include <cstdint>
 #include <cmath>
 #include <filesystem>
 #include <random>
@@ -98,6 +100,56 @@ TEST(Reductions, BoundedSumFitsGrowthUpToTheHeadroomOnly) {
   EXPECT_TRUE(fitted);
   bounded_sum(terms, 0.0, &fitted);
   EXPECT_FALSE(fitted);
+}
+
+// observe_and_add (the vectorised pass of the per-step damping sums) gives, bit for bit, the maximum
+// and the integer sum of observe + add term by term: on random terms of every sign whose count is no
+// multiple of any vector width, on exact halves of the grid (the rounding's ties, away from zero),
+// -0.0 and zeros; and when a term is out of the int64 range, infinite or NaN (the pass falls back to
+// the term-by-term path, llround for those terms; NaN leaves the maximum). The results are compared
+// as integers and as bits.
+TEST(Reductions, ObserveAndAddEqualsObserveThenAddTermByTerm) {
+  auto check = [](const std::vector<double>& terms, double scale_bound) {
+    SerialCommunicator comm;
+    ExactSum one(1), each(1);
+    one.scale_from_bound(std::span<const double>(&scale_bound, 1));
+    each.scale_from_bound(std::span<const double>(&scale_bound, 1));
+    one.observe(0, 0.25);  // a maximum from an earlier pass, which a smaller term must not lower
+    each.observe(0, 0.25);
+    one.observe_and_add(0, terms);
+    for (double t : terms) {
+      each.observe(0, t);
+      each.add(0, t);
+    }
+    EXPECT_EQ(std::bit_cast<std::uint64_t>(one.local_max(0)), std::bit_cast<std::uint64_t>(each.local_max(0)));
+    double a = NAN, b = NAN;
+    const bool fa = one.finish_bounded(comm, std::span<double>(&a, 1));
+    const bool fb = each.finish_bounded(comm, std::span<double>(&b, 1));
+    EXPECT_EQ(fa, fb);
+    if (!fa || !fb) {  // a term did not fit the bound (the solver re-sums): compare the integers anyway
+      one.finish(comm, std::span<double>(&a, 1));
+      each.finish(comm, std::span<double>(&b, 1));
+    }
+    EXPECT_EQ(std::bit_cast<std::uint64_t>(a), std::bit_cast<std::uint64_t>(b));
+  };
+  auto terms = random_terms(4999, 1.7, 3);
+  check(terms, 0.5);
+  // Exact halves of the grid and signed zeros: the scale for bound 0.5 is 2^(62 - 24 - 2), so
+  // k / 2^37 lands on k / 2 units.
+  std::vector<double> ties;
+  for (int k = -41; k <= 41; ++k) ties.push_back(std::ldexp(static_cast<double>(k), -37));
+  ties.push_back(-0.0);
+  ties.push_back(0.0);
+  check(ties, 0.5);
+  // A term beyond the cast's range (scaled), an infinity, a NaN: the fallback path.
+  for (double odd : {3.0e8, -3.0e8, double(INFINITY), -double(INFINITY), double(NAN)}) {
+    auto t = terms;
+    t[2500] = odd;
+    check(t, 0.5);
+  }
+  // Fewer terms than a vector, and none.
+  check(std::vector<double>(terms.begin(), terms.begin() + 3), 0.5);
+  check({}, 0.5);
 }
 
 // At most two collectives on an ordinary step (damping integer sum, end-of-step max), three on a step
