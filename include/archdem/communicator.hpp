@@ -68,7 +68,7 @@ class ExactSum {
   // the result stays independent of the partition).
   bool finish_bounded(Communicator& comm, std::span<double> out);
   // Pass 2: add a term of quantity q (after agree_scale). Inline: it runs per gridpoint per step.
-  void add(int q, double term) { acc_[q] += round_half_away(term * scale_[q]); }
+  void add(int q, double term) { acc_[q] = wrapping_add(acc_[q], round_half_away(term * scale_[q])); }
   // observe + add of every term, in one tight loop with the maximum and the integer sum in registers
   // (the per-step damping sums: per-term member updates cost a load-store chain and the rounding
   // branches mispredicted half the time). The same result as observe and add term by term.
@@ -79,6 +79,11 @@ class ExactSum {
   void finish(Communicator& comm, std::span<double> out, std::span<std::int64_t> with);
  private:
   // std::llround without the library call (fixed_point.hpp); out of range or NaN: llround itself.
+  // Integer sums wrap instead of overflowing (undefined behaviour): in range they never wrap, and a
+  // sum with a term out of range (an infinite or NaN force: the run is failing) is garbage either way.
+  static std::int64_t wrapping_add(std::int64_t a, std::int64_t b) {
+    return static_cast<std::int64_t>(static_cast<std::uint64_t>(a) + static_cast<std::uint64_t>(b));
+  }
   static std::int64_t round_half_away(double x) {
     if (!(x > -9.0e18 && x < 9.0e18)) [[unlikely]] return std::llround(x);
     return round_half_away_in_range(x);

@@ -76,7 +76,7 @@ void ExactSum::observe_and_add(int q, std::span<const double> terms) {
   // observe's a > amax_ does.
   std::int64_t amax_bits = 0;
   const double scale = scale_[q];
-  std::int64_t acc = 0;
+  std::uint64_t acc = 0;  // wraps, as wrapping_add (never in range)
   int out_of_range = 0;
   for (const double term : terms) {
     const double a = std::fabs(term);
@@ -88,15 +88,15 @@ void ExactSum::observe_and_add(int q, std::span<const double> terms) {
     // round_half_away_in_range, spelled out as selects
     const auto i = static_cast<std::int64_t>(xs);
     const double frac = xs - static_cast<double>(i);
-    acc += i + static_cast<std::int64_t>(frac >= 0.5) - static_cast<std::int64_t>(frac <= -0.5);
+    acc += static_cast<std::uint64_t>(i + static_cast<std::int64_t>(frac >= 0.5) - static_cast<std::int64_t>(frac <= -0.5));
   }
   const double amax = std::bit_cast<double>(amax_bits);
   if (amax > amax_[q]) amax_[q] = amax;
   if (!out_of_range) {
-    acc_[q] += acc;
+    acc_[q] = wrapping_add(acc_[q], static_cast<std::int64_t>(acc));
     return;
   }
-  for (const double term : terms) acc_[q] += round_half_away(term * scale);
+  for (const double term : terms) acc_[q] = wrapping_add(acc_[q], round_half_away(term * scale));
 }
 
 void ExactSum::finish(Communicator& comm, std::span<double> out, std::span<std::int64_t> with) {
