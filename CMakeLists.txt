@@ -106,11 +106,12 @@ target_include_directories(archdem PUBLIC ${PROJECT_SOURCE_DIR}/include PRIVATE 
 target_compile_options(archdem PRIVATE -Wall -Wextra)
 target_include_directories(archdem SYSTEM PRIVATE ${HDF5_INCLUDE_DIRS} ${METIS_INCLUDE_DIR})
 target_compile_definitions(archdem PRIVATE ${HDF5_DEFINITIONS} ARCHDEM_VERSION="${PROJECT_VERSION}")
+# The files that use CGAL (src/geometry/, the case build).
+file(GLOB ARCHDEM_CGAL_USERS ${PROJECT_SOURCE_DIR}/src/geometry/*.cpp)
 if(ARCHDEM_SANITIZE OR ARCHDEM_FUZZ)
   # CGAL's arrangement iterators cast list nodes to the derived face type before it is fully that
   # type (CGAL/Arrangement_2/Arrangement_2_iterators.h:458), which UBSan's vptr check reports. Not
   # our code and harmless in practice: vptr off for the three files that use CGAL, on elsewhere.
-  file(GLOB ARCHDEM_CGAL_USERS ${PROJECT_SOURCE_DIR}/src/geometry/*.cpp)
   set_source_files_properties(${ARCHDEM_CGAL_USERS} PROPERTIES COMPILE_OPTIONS -fno-sanitize=vptr)
 endif()
 target_link_libraries(archdem PUBLIC MPI::MPI_C ${HDF5_C_LIBRARIES} ${METIS_LIBRARY}
@@ -120,8 +121,8 @@ target_link_libraries(archdem PUBLIC MPI::MPI_C ${HDF5_C_LIBRARIES} ${METIS_LIBR
 # the mode), so the other files are compiled for the default rounding mode, the one they run in. Same
 # values; but under -frounding-math a square root depends on the mode, i.e. on global state, and no
 # loop with one vectorises (the ring roundings of the contact update).
-file(GLOB ARCHDEM_CGAL_FREE ${PROJECT_SOURCE_DIR}/src/*/*.cpp)
-list(FILTER ARCHDEM_CGAL_FREE EXCLUDE REGEX "/src/(geometry|app)/")
+set(ARCHDEM_CGAL_FREE ${ARCHDEM_SOURCES})
+list(REMOVE_ITEM ARCHDEM_CGAL_FREE ${ARCHDEM_CGAL_USERS})
 set_property(SOURCE ${ARCHDEM_CGAL_FREE} APPEND PROPERTY COMPILE_OPTIONS -fno-rounding-math)
 
 # --- thin executables ---

@@ -79,14 +79,14 @@ class ExactSum {
   void finish(Communicator& comm, std::span<double> out, std::span<std::int64_t> with);
  private:
   // std::llround without the library call (fixed_point.hpp); out of range or NaN: llround itself.
+  static std::int64_t round_half_away(double x) {
+    if (!(x > -9.0e18 && x < 9.0e18)) [[unlikely]] return std::llround(x);
+    return round_half_away_in_range(x);
+  }
   // Integer sums wrap instead of overflowing (undefined behaviour): in range they never wrap, and a
   // sum with a term out of range (an infinite or NaN force: the run is failing) is garbage either way.
   static std::int64_t wrapping_add(std::int64_t a, std::int64_t b) {
     return static_cast<std::int64_t>(static_cast<std::uint64_t>(a) + static_cast<std::uint64_t>(b));
-  }
-  static std::int64_t round_half_away(double x) {
-    if (!(x > -9.0e18 && x < 9.0e18)) [[unlikely]] return std::llround(x);
-    return round_half_away_in_range(x);
   }
   int n_;
   double headroom_;

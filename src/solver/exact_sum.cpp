@@ -76,7 +76,7 @@ void ExactSum::observe_and_add(int q, std::span<const double> terms) {
   // observe's a > amax_ does.
   std::int64_t amax_bits = 0;
   const double scale = scale_[q];
-  std::uint64_t acc = 0;  // wraps, as wrapping_add (never in range)
+  std::uint64_t acc = 0;  // unsigned: wraps as wrapping_add does (a sum in range never wraps)
   int out_of_range = 0;
   for (const double term : terms) {
     const double a = std::fabs(term);
@@ -84,11 +84,7 @@ void ExactSum::observe_and_add(int q, std::span<const double> terms) {
     const double x = term * scale;
     const int ok = (x > -9.0e18) & (x < 9.0e18);
     out_of_range |= ok ^ 1;
-    const double xs = ok ? x : 0.0;
-    // round_half_away_in_range, spelled out as selects
-    const auto i = static_cast<std::int64_t>(xs);
-    const double frac = xs - static_cast<double>(i);
-    acc += static_cast<std::uint64_t>(i + static_cast<std::int64_t>(frac >= 0.5) - static_cast<std::int64_t>(frac <= -0.5));
+    acc += static_cast<std::uint64_t>(round_half_away_in_range(ok ? x : 0.0));
   }
   const double amax = std::bit_cast<double>(amax_bits);
   if (amax > amax_[q]) amax_[q] = amax;
