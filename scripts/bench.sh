@@ -9,16 +9,16 @@
 # usage: scripts/bench.sh [STEPS] [VARIANT...]   (default 2000 steps; default, mc-block, ep-voronoi-10cm)
 set -euo pipefail
 here=$(cd "$(dirname "$0")" && pwd)
+source "$here/common.sh"
 steps=${1:-2000}
 shift $(( $# >= 1 ? 1 : 0 ))
 variants=("$@")
 [ ${#variants[@]} -eq 0 ] && variants=(default mc-block ep-voronoi-10cm)
 bin=${ARCHDEM_BIN:-$here/../build}
-export OMPI_ALLOW_RUN_AS_ROOT=1 OMPI_ALLOW_RUN_AS_ROOT_CONFIRM=1 OMPI_MCA_btl_vader_single_copy_mechanism=none
 work=$(mktemp -d)
 trap 'rm -rf "$work"' EXIT
-py=/usr/bin/python3
-echo "machine: $(nproc) cores, $(grep -m1 'model name' /proc/cpuinfo | cut -d: -f2 | sed 's/^ //'), load $(cut -d' ' -f1-3 /proc/loadavg)"
+py=$ARCHDEM_PYTHON
+archdem_machine
 best=0
 for v in "${variants[@]}"; do
   toml=$here/../cases/prestwood/prestwood-$v.toml
@@ -50,9 +50,9 @@ done
 echo "== peer"
 lmp_out=$("$here/bench_lammps.sh" 1000)
 echo "$lmp_out" | grep -v '^lammps_rate'
-lmp_rate=$(echo "$lmp_out" | awk '/^lammps_rate/ {print $2}')
+lmp_rate=$(echo "$lmp_out" | lammps_rate)
 echo "(compare the np 1 entity-updates/s/core above with the LAMMPS wall rate $lmp_rate; ratio per variant:)"
 for v in "${variants[@]}"; do
-  r=$("$bin/archdem-bench" "$work/$v.h5" "$steps" | awk '/entity-updates\/s\/core/ {print $NF}')
+  r=$(archdem_bench_rate "$bin" "$work/$v.h5" "$steps")
   $py -c "print('  prestwood-$v: %.3e / %.3e = %.2f' % ($r, $lmp_rate, $r / $lmp_rate))"
 done

@@ -13,18 +13,19 @@
 #        ep-voronoi-10cm; LAMMPS runs 1000 timed steps)
 set -euo pipefail
 here=$(cd "$(dirname "$0")" && pwd)
+source "$here/common.sh"
 rounds=${1:-5}
 steps=${2:-2000}
 variant=${3:-ep-voronoi-10cm}
 bin=${ARCHDEM_BIN:-$here/../build}
-py=/usr/bin/python3
+py=$ARCHDEM_PYTHON
 work=$(mktemp -d)
 trap 'rm -rf "$work"' EXIT
 "$bin/archdem-build" "$here/../cases/prestwood/prestwood-$variant.toml" -o "$work/case.h5" > /dev/null
-echo "machine: $(nproc) cores, $(grep -m1 'model name' /proc/cpuinfo | cut -d: -f2 | sed 's/^ //'), load $(cut -d' ' -f1-3 /proc/loadavg)"
+archdem_machine
 echo "prestwood-$variant: archdem-bench $steps steps against LAMMPS 1000 steps, $rounds rounds (peer, archdem, archdem, peer)"
-peer() { "$here/bench_lammps.sh" 1000 | awk '/^lammps_rate/ {print $2}'; }
-mine() { "$bin/archdem-bench" "$work/case.h5" "$steps" | awk '/entity-updates\/s\/core/ {print $NF}'; }
+peer() { "$here/bench_lammps.sh" 1000 | lammps_rate; }
+mine() { archdem_bench_rate "$bin" "$work/case.h5" "$steps"; }
 : > "$work/rates"
 for r in $(seq "$rounds"); do
   l1=$(peer); a1=$(mine); a2=$(mine); l2=$(peer)

@@ -11,3 +11,12 @@ archdem_build() {
   cmake -S "$ARCHDEM_ROOT" -B "$ARCHDEM_BUILD" -DCMAKE_BUILD_TYPE=Release
   cmake --build "$ARCHDEM_BUILD" -j"$(nproc)"
 }
+# The benchmarks' figures, read off the tools' output (bench.sh, bench_ratio.sh):
+# the first line, what ran them;
+archdem_machine() {
+  echo "machine: $(nproc) cores, $(grep -m1 'model name' /proc/cpuinfo | cut -d: -f2 | sed 's/^ //'), load $(cut -d' ' -f1-3 /proc/loadavg)"
+}
+# archdem-bench's total entity-updates/s/core: archdem_bench_rate BIN_DIR CASE.h5 STEPS;
+archdem_bench_rate() { "$1/archdem-bench" "$2" "$3" | awk '/entity-updates\/s\/core/ {print $NF}'; }
+# the LAMMPS wall rate in bench_lammps.sh's output, read on stdin.
+lammps_rate() { awk '/^lammps_rate/ {print $2}'; }
