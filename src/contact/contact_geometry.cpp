@@ -151,6 +151,14 @@ struct EdgeDir {
   return e;
 }
 
+// A reflex vertex turning by more than kFlatTurn (a concave corner of the ring). Blocks without one are
+// convex up to the flat vertices, which is what lets a search stop at the current edge
+// (search_feature_first, "settled").
+[[gnu::always_inline]] inline bool sharp_reflex(const EdgeDir& in, const EdgeDir& out) {
+  const double sin_t = in.tx * out.ty - in.ty * out.tx, cos_t = in.tx * out.tx + in.ty * out.ty;
+  return sin_t < 0 && cos_t < kCosFlatTurn;
+}
+
 // Rounding of the vertex at (x, y) between its incoming and outgoing edges into v; every field is
 // written (v may hold an older rounding: the per-step cache reuses its slots). Computed in locals and
 // stored once at the end: v may alias nothing the compiler can prove, so every store to it would
@@ -218,7 +226,7 @@ void round_vertex(const Model& m, Index b, Index k, double d, Vertex& v) {
 // Roundings of every vertex of block b's ring into out[0 .. n): each edge's length and direction
 // once (round_vertex computes each edge twice, for both its end vertices), the vertices after; the same
 // operations on the same numbers as round_vertex, so the same bits.
-void round_ring(const Model& m, Index b, double d, Vertex* out) {
+bool round_ring(const Model& m, Index b, double d, Vertex* out) {
   const double* X = m.gp.x.data();
   const double* Y = m.gp.y.data();
   const Index off = m.blocks.ring_offset[b], n = m.blocks.ring_offset[b + 1] - off;
@@ -229,8 +237,13 @@ void round_ring(const Model& m, Index b, double d, Vertex* out) {
     const Index g0 = ring[k], g1 = ring[k + 1 == n ? 0 : k + 1];
     edge[k] = edge_dir(X[g1] - X[g0], Y[g1] - Y[g0]);
   }
-  for (Index k = 0; k < n; ++k)
-    finish_vertex(X[ring[k]], Y[ring[k]], edge[k == 0 ? n - 1 : k - 1], edge[k], d, out[k]);
+  bool convex = true;
+  for (Index k = 0; k < n; ++k) {
+    const EdgeDir& in = edge[k == 0 ? n - 1 : k - 1];
+    finish_vertex(X[ring[k]], Y[ring[k]], in, edge[k], d, out[k]);
+    convex = convex && !sharp_reflex(in, edge[k]);
+  }
+  return convex;
 }
 
 }  // namespace
@@ -472,8 +485,46 @@ Closest search_window(Index n, Index kb, double px, double py, VertexAt&& vertex
   return best;
 }
 
-// Feature-first search, same result as search_window bit for bit (docs/theory-contacts.md,
-// "Per-step geometry update"). The window's choice is the minimum, by the total order (dist, kind,
+// Whether the best of the current edge's three features (flat part of edge v0 -> v1, the arcs or
+// points at its ends) is B's closest feature to the point without looking further, on a block B with no
+// sharp reflex vertex (docs/theory-contacts.md, "Per-step geometry update"). Outside a convex body a
+// feature whose region holds the point is the closest: the supporting line there has the whole body
+// behind it. Within B (an overlap) that holds down to the depth where the inward normals of two
+// features cross: an arc's sector reaches its centre; a flat part's strip meets the next strip at the
+// end's arc centre (depth r) or, at an unrounded end turning by theta, wherever the point lies within
+// |gap| tan(theta) of the end (on the outside too, if the end is a flat reflex vertex). An unrounded
+// vertex as the best (its region is the whole plane) is not settled.
+[[gnu::always_inline]] inline bool settled(const Closest& best, const Vertex& v0, const Vertex& v1, double px,
+                                           double py) {
+  if (best.kind == Feature::Arc) return true;
+  if (best.kind != Feature::Segment) return false;
+  const double h = best.dist * (1.0 + 1e-9);
+  const double s = (px - v0.x) * -v0.n1y + (py - v0.y) * v0.n1x;  // along the edge from v0
+  auto end_holds = [&](const Vertex& v, double e) {
+    if (v.rounded) return best.gap >= -v.r;
+    const double sin_t = v.n0x * v.n1y - v.n0y * v.n1x, cos_t = v.n0x * v.n1x + v.n0y * v.n1y;
+    return cos_t > 0.5 && e * cos_t > h * std::abs(sin_t) + 1e-12 * (v0.l1 + h);
+  };
+  return end_holds(v0, s) && end_holds(v1, v0.l1 - s);
+}
+
+// Features beyond the neighbouring edges. Outside B they cannot beat a settled feature, B being
+// convex: its boundary lies behind the supporting line there. Where a flat vertex is reflex (a turn
+// below kFlatTurn, as strain leaves the vertices along a straight cell edge), a chain beyond the
+// neighbours could come nearer, by at most h (1 - cos phi), phi the sum of its reflex turns: below
+// 1e-3 h, and zero as the gap closes. Inside B (an overlap of depth h) a feature beyond the neighbours
+// is nearer only where B is thinner than 2 h away from its rounded corners; the meshed cells are not
+// thinner than d/2, so up to d/4 the feature is settled, and deeper the bounds of the full search
+// decide from the positions of the window's outer vertices.
+[[gnu::always_inline]] inline bool settled_beyond(const Closest& best, double d) {
+  return best.gap >= 0 || best.dist <= 0.25 * d;
+}
+
+// Feature-first search (docs/theory-contacts.md, "Per-step geometry update"). On a block B with a
+// sharp reflex vertex it gives search_window's result bit for bit; on the others (convex B: Voronoi
+// cells, voussoirs, the platen) it stops at the current edge when that edge's best is settled (above),
+// which is search_window's feature but at exact ties, where both features give the same gap. The
+// window's choice is the minimum, by the total order (dist, kind,
 // index) of `better`, over the window features whose region contains the point; it does not depend on
 // the order of the offers. So: offer first the three features of the current facing edge kb (its flat
 // part and its two end vertices: the previous step's feature is one of them), then each other window
@@ -494,7 +545,7 @@ Closest search_window(Index n, Index kb, double px, double py, VertexAt&& vertex
 // skips in practice. Rings of up to five edges are searched whole by the reference: the same scheme
 // over the whole ring.
 template <class VertexAt, class PositionAt>
-Closest search_feature_first(Index n, Index kb, double px, double py, double d, VertexAt&& vertex_at,
+Closest search_feature_first(Index n, Index kb, double px, double py, double d, bool convex, VertexAt&& vertex_at,
                              PositionAt&& position_at) {
   const double inf = std::numeric_limits<double>::infinity();
   Closest best;
@@ -505,6 +556,12 @@ Closest search_feature_first(Index n, Index kb, double px, double py, double d, 
   consider_segment(v0, v1, k0, px, py, inf, best);
   consider_vertex(v0, k0, px, py, inf, best);
   consider_vertex(v1, k1, px, py, inf, best);
+  // Settled at the current edge: the neighbouring flat parts cannot hold the point, and the features
+  // beyond them (flat parts kb - 2, kb + 2 and the vertices kb - 2, kb - 1, kb + 2, kb + 3, all within d
+  // of the bounding box of their end points) are farther than the best for certain, by the bounds of
+  // the full search below, from the positions alone.
+  const bool settle = convex && settled(best, v0, v1, px, py);
+  if (settle && settled_beyond(best, d)) return best;
   // A feature farther than t cannot beat the best of the current edge (nor, a fortiori, a better
   // best found meanwhile: t is not lowered, which only skips less). Distances in the maximum norm,
   // which is at most the Euclidean one, so the bounds stay lower bounds and cost no multiplication.
@@ -552,6 +609,22 @@ Closest search_feature_first(Index n, Index kb, double px, double py, double d, 
   kk[0] = kk[1] == 0 ? n - 1 : kk[1] - 1;
   kk[4] = k1 + 1 == n ? 0 : k1 + 1;
   kk[5] = kk[4] + 1 == n ? 0 : kk[4] + 1;
+  if (settle) {  // deeper than d/4 in B
+    // Positions from the roundings: their slots neighbour v0's and v1's in memory, so they are in
+    // cache where the gridpoint arrays are not.
+    Offset o[4];
+    const int jj[4] = {0, 1, 4, 5};
+    for (int j = 0; j < 4; ++j) {
+      const Vertex& w = vertex_at(kk[jj[j]]);
+      o[j] = offset(w.x, w.y);
+    }
+    auto far_side = [&](const Offset& a, const Offset& b) {  // everything within d of the box of a, b
+      const double ex = std::max(std::min(a.ax, b.ax), -std::max(a.ax, b.ax));
+      const double ey = std::max(std::min(a.ay, b.ay), -std::max(a.ay, b.ay));
+      return std::max(ex, ey) * (1.0 - 1e-9) > t + d + 1e-9 * (a.sum + b.sum);
+    };
+    if (far_side(o[0], o[1]) && far_side(o[2], o[3])) return best;
+  }
   const Vertex* v[6] = {nullptr, nullptr, &v0, &v1, nullptr, nullptr};
   auto rounding = [&](int j) -> const Vertex& {
     if (!v[j]) v[j] = &vertex_at(kk[j]);
@@ -645,7 +718,13 @@ Closest closest_feature_first(const Model& m, Index b, Index kb, double px, doub
     x = m.gp.x[g];
     y = m.gp.y[g];
   };
-  return search_feature_first(n, wrap(kb, n), px, py, d, vertex_at, position_at);
+  bool convex = true;
+  for (Index k = 0; k < n; ++k) {
+    const Vertex& v = vertex_at(k);
+    const double sin_t = v.n0x * v.n1y - v.n0y * v.n1x, cos_t = v.n0x * v.n1x + v.n0y * v.n1y;
+    convex = convex && !(sin_t < 0 && cos_t < kCosFlatTurn);
+  }
+  return search_feature_first(n, wrap(kb, n), px, py, d, convex, vertex_at, position_at);
 }
 
 bool corner_geometry_among(const Model& m, Index a, Index ka, Index b, std::span<const Index> edges, double d,
@@ -710,6 +789,7 @@ namespace {
 struct RoundingCache {
   std::vector<contact::Vertex> vertex;     // by ring position
   std::vector<std::uint64_t> block_stamp;  // call in which a block's ring was rounded
+  std::vector<char> block_convex;          // no sharp reflex vertex in that rounding (round_ring)
   std::uint64_t call = 0;
 };
 
@@ -741,7 +821,10 @@ void update_geometry(Model& m, double travel) {
   static thread_local RoundingCache cache;
   const std::size_t nring = m.blocks.ring_gp.size();
   if (cache.vertex.size() < nring) cache.vertex.resize(nring);
-  if (cache.block_stamp.size() < m.blocks.size()) cache.block_stamp.assign(m.blocks.size(), 0);
+  if (cache.block_stamp.size() < m.blocks.size()) {
+    cache.block_stamp.assign(m.blocks.size(), 0);
+    cache.block_convex.assign(m.blocks.size(), 0);
+  }
   const std::uint64_t call = ++cache.call;
   const Index* ring_offset = m.blocks.ring_offset.data();
   const Index* ring_gp = m.blocks.ring_gp.data();
@@ -756,7 +839,7 @@ void update_geometry(Model& m, double travel) {
   auto ensure_ring = [&](Index blk) {
     if (cache.block_stamp[blk] == call) return;
     cache.block_stamp[blk] = call;
-    round_ring(m, blk, d, cache.vertex.data() + ring_offset[blk]);
+    cache.block_convex[blk] = round_ring(m, blk, d, cache.vertex.data() + ring_offset[blk]);
   };
   // Rounding of vertex kk (already reduced) of block blk, whose ring ensure_ring has rounded (every
   // look-up below is of the contact's own two blocks).
@@ -776,9 +859,10 @@ void update_geometry(Model& m, double travel) {
     const Index ka = m.blocks.ring_pos[c.corner[i]] - ring_offset[a];
     const Index kb = m.blocks.ring_pos[c.e0[i]] - off;
     const Index n = ring_offset[b + 1] - off;
+    const bool convex = cache.block_convex[b] != 0;
     auto closest = [&](double qx, double qy) {
       return search_feature_first(
-          n, kb, qx, qy, d, [&](Index k) -> const Vertex& { return vertex_at(b, k); },
+          n, kb, qx, qy, d, convex, [&](Index k) -> const Vertex& { return vertex_at(b, k); },
           [&](Index k, double& x, double& y) {
             const Index gq = ring_gp[off + k];
             x = X[gq];

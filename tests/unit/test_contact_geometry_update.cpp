@@ -1,10 +1,17 @@
 // The per-step contact geometry update (update_contact_geometry) searches the contact's current
-// facing edge first and the neighbouring features only when they could be closer. It must give the
-// same result, bit for bit, as the window search it replaced (edges kb-2 .. kb+2, kept as
-// contact::closest_feature_window): same feature, same tie-breaking, same xi, normal and gap. Checked
-// on brick walls and on meshed Voronoi cells whose gridpoints are displaced at random, by up to the
-// remap limit (the motion allowed between re-detections) and, to reach the far features, by up to
-// twelve rounding lengths; and around rounded polygons, where the whole-ring fallback runs.
+// facing edge first and the neighbouring features only when they could be closer; on a block with no
+// sharp reflex vertex it stops at the current edge when that edge's feature is settled (its region
+// holds the point, and no neighbour's region can: contact_geometry.cpp, "settled"). It must choose
+// the feature the window search it replaced chooses (edges kb-2 .. kb+2, kept as
+// contact::closest_feature_window), with the same bits, but where two features are at an exact tie
+// (the same distance), where either is right. Checked on brick walls and on meshed Voronoi cells whose
+// gridpoints are displaced at random, by up to the remap limit (the motion allowed between
+// re-detections) and, to reach the far features, by up to twelve rounding lengths (displaced this
+// much, most cells get a sharp reflex vertex, so these runs check the full search bit for bit);
+// around rounded polygons, where the whole-ring fallback runs and the convex polygons settle; and at
+// points all around nearly undisplaced cells (convex but for their flat vertices), where the search
+// settles or must not: overlaps deeper than an end's arc radius, and points within |gap| tan(theta)
+// of an unrounded end.
 #include <gtest/gtest.h>
 
 #include <algorithm>
@@ -227,6 +234,79 @@ TEST(ContactGeometryUpdate, FeatureFirstEqualsWindowSearchAnywhereAroundRoundedP
   }
   EXPECT_GT(outside_window, 100);
   std::printf("points checked %ld, feature outside the window %ld\n", checked, outside_window);
+}
+
+// The settled search at points around Voronoi cells meshed with flat intermediate boundary vertices,
+// every gridpoint displaced by up to 1 % of d (the cells stay convex but for flat vertices turning by a
+// fraction of a degree either way, as under strain): points along each edge and beyond its ends, from
+// 2 d inside B (deeper than most arc radii, where strips cross) to 2 d outside, and points near each
+// end within d along the edge. The feature must be the window search's, bit for bit, or one at the
+// same distance (a tie on a region border: the distances then agree to round-off, 1e-12 m here; the
+// wrong neighbour in a crossing region or wedge is off by at least 1e-9 m at these sizes).
+TEST(ContactGeometryUpdate, SettledSearchChoosesTheWindowsFeatureAroundFlatVertices) {
+  using namespace contact;
+  long checked = 0, ties = 0, off_current_edge = 0, near_unrounded_end = 0, deep = 0;
+  long convex_blocks = 0, blocks = 0;
+  for (std::uint64_t seed : {1u, 2u, 3u}) {
+    Model m = voronoi_model(seed);
+    const double d = m.rounding;
+    std::mt19937_64 rng(400 + seed);
+    jiggle(m, 0.01 * d, rng);
+    std::uniform_real_distribution<double> u(0.0, 1.0);
+    for (Index b = 0; b < static_cast<Index>(m.blocks.size()); ++b) {
+      const Index n = m.blocks.ring_size(b);
+      bool convex = true;
+      for (Index k = 0; k < n; ++k) {
+        const Vertex v = vertex_rounding(m, b, k, d);
+        const double sin_t = v.n0x * v.n1y - v.n0y * v.n1x, cos_t = v.n0x * v.n1x + v.n0y * v.n1y;
+        convex = convex && !(sin_t < 0 && cos_t < std::cos(kFlatTurn));
+      }
+      ++blocks;
+      if (convex) ++convex_blocks;
+      for (Index kb = 0; kb < n; ++kb) {
+        const Vertex v0 = vertex_rounding(m, b, kb, d), v1 = vertex_rounding(m, b, kb + 1, d);
+        const double len = v0.l1, tx = -v0.n1y, ty = v0.n1x, nx = v0.n1x, ny = v0.n1y;
+        for (int sample = 0; sample < 24; ++sample) {
+          // Half along the edge and past its ends, half within d of its end vertex.
+          const double s = sample % 2 == 0 ? (-0.3 + 1.6 * u(rng)) * len : len + d * (2 * u(rng) - 1);
+          const double h = d * (4 * u(rng) - 2);
+          const double px = v0.x + s * tx + h * nx, py = v0.y + s * ty + h * ny;
+          const Closest w = closest_feature_window(m, b, kb, px, py, d);
+          const Closest f = closest_feature_first(m, b, kb, px, py, d);
+          ++checked;
+          if (sample % 2 == 1 && !v1.rounded) ++near_unrounded_end;
+          if (h < -0.5 * d) ++deep;
+          if (w.kind != Feature::None) {
+            const bool on_edge = w.kind == Feature::Segment ? w.k == kb : (w.k == kb || w.k == (kb + 1) % n);
+            if (!on_edge) ++off_current_edge;
+          }
+          ASSERT_NE(static_cast<int>(f.kind), static_cast<int>(Feature::None)) << "block " << b << " edge " << kb;
+          if (f.kind == w.kind && f.k == w.k) {
+            EXPECT_TRUE(same_bits(f.dist, w.dist)) << "block " << b << " edge " << kb;
+            EXPECT_TRUE(same_bits(f.gap, w.gap)) << "block " << b << " edge " << kb;
+            EXPECT_TRUE(same_bits(f.nx, w.nx)) << "block " << b << " edge " << kb;
+            EXPECT_TRUE(same_bits(f.ny, w.ny)) << "block " << b << " edge " << kb;
+          } else {
+            ++ties;
+            EXPECT_NEAR(f.dist, w.dist, 1e-12) << "block " << b << " edge " << kb << " point " << px << " " << py
+                                               << ": kind " << static_cast<int>(f.kind) << " " << f.k << " against "
+                                               << static_cast<int>(w.kind) << " " << w.k;
+            EXPECT_NEAR(f.gap, w.gap, 1e-12) << "block " << b << " edge " << kb;
+            EXPECT_NEAR(f.nx * w.nx + f.ny * w.ny, 1.0, 1e-9) << "block " << b << " edge " << kb;
+          }
+          if (HasFailure()) return;
+        }
+      }
+    }
+  }
+  // The cells stay convex (up to flat vertices), so the settled path runs; the points reach the
+  // neighbours' features, unrounded ends and deep overlaps, where it must not settle.
+  EXPECT_GT(convex_blocks, blocks * 8 / 10);
+  EXPECT_GT(off_current_edge, 1000);
+  EXPECT_GT(near_unrounded_end, 1000);
+  EXPECT_GT(deep, 5000);
+  std::printf("points checked %ld (blocks %ld, convex %ld), feature off the current edge %ld, ties %ld\n", checked,
+              blocks, convex_blocks, off_current_edge, ties);
 }
 
 namespace {
