@@ -513,9 +513,10 @@ Closest search_window(Index n, Index kb, double px, double py, VertexAt&& vertex
 // below kFlatTurn, as strain leaves the vertices along a straight cell edge), a chain beyond the
 // neighbours could come nearer, by at most h (1 - cos phi), phi the sum of its reflex turns: below
 // 1e-3 h, and zero as the gap closes. Inside B (an overlap of depth h) a feature beyond the neighbours
-// is nearer only where B is thinner than 2 h away from its rounded corners; the meshed cells are not
-// thinner than d/2, so up to d/4 the feature is settled, and deeper the bounds of the full search
-// decide from the positions of the window's outer vertices.
+// is nearer only where B is thinner than 2 h away from its rounded corners. We take blocks to be no
+// thinner than d/2 there (an assumption, not checked per step: the rounding rule gives d = 2.2 mm
+// for the 5 and 10 cm Prestwood cells, a small fraction of their size), so up to d/4 the feature is settled; deeper, the bounds of the full
+// search decide from the positions of the window's outer vertices.
 [[gnu::always_inline]] inline bool settled_beyond(const Closest& best, double d) {
   return best.gap >= 0 || best.dist <= 0.25 * d;
 }
@@ -556,10 +557,9 @@ Closest search_feature_first(Index n, Index kb, double px, double py, double d, 
   consider_segment(v0, v1, k0, px, py, inf, best);
   consider_vertex(v0, k0, px, py, inf, best);
   consider_vertex(v1, k1, px, py, inf, best);
-  // Settled at the current edge: the neighbouring flat parts cannot hold the point, and the features
-  // beyond them (flat parts kb - 2, kb + 2 and the vertices kb - 2, kb - 1, kb + 2, kb + 3, all within d
-  // of the bounding box of their end points) are farther than the best for certain, by the bounds of
-  // the full search below, from the positions alone.
+  // Settled at the current edge: the neighbouring flat parts cannot hold the point (settled), and the
+  // features beyond them (flat parts kb - 2, kb + 2, vertices kb - 2, kb - 1, kb + 2, kb + 3) cannot be
+  // nearer outside B or within d/4 inside it (settled_beyond); deeper, the bounds below decide.
   const bool settle = convex && settled(best, v0, v1, px, py);
   if (settle && settled_beyond(best, d)) return best;
   // A feature farther than t cannot beat the best of the current edge (nor, a fortiori, a better
