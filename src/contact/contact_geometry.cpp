@@ -31,7 +31,6 @@ inline Index ring_at(const Model& m, Index b, Index k) {
 // perpendicular through a flat vertex) belong to both neighbours, so round-off cannot leave a gap.
 constexpr double kRegionTol = 1e-12;
 
-const double kCosFlatTurn = std::cos(kFlatTurn);  // once, not a guarded static per call
 
 [[gnu::always_inline]] inline int kind_rank(Feature f) {
   // On exact ties prefer the flat part of an edge (its normal is the edge normal), then an arc.
@@ -151,14 +150,6 @@ struct EdgeDir {
   return e;
 }
 
-// A reflex vertex turning by more than kFlatTurn (a concave corner of the ring). Blocks without one are
-// convex up to the flat vertices, which is what lets a search stop at the current edge
-// (search_feature_first, "settled").
-[[gnu::always_inline]] inline bool sharp_reflex(const EdgeDir& in, const EdgeDir& out) {
-  const double sin_t = in.tx * out.ty - in.ty * out.tx, cos_t = in.tx * out.tx + in.ty * out.ty;
-  return sin_t < 0 && cos_t < kCosFlatTurn;
-}
-
 // Rounding of the vertex at (x, y) between its incoming and outgoing edges into v; every field is
 // written (v may hold an older rounding: the per-step cache reuses its slots). Computed in locals and
 // stored once at the end: v may alias nothing the compiler can prove, so every store to it would
@@ -239,9 +230,8 @@ bool round_ring(const Model& m, Index b, double d, Vertex* out) {
   }
   bool convex = true;
   for (Index k = 0; k < n; ++k) {
-    const EdgeDir& in = edge[k == 0 ? n - 1 : k - 1];
-    finish_vertex(X[ring[k]], Y[ring[k]], in, edge[k], d, out[k]);
-    convex = convex && !sharp_reflex(in, edge[k]);
+    finish_vertex(X[ring[k]], Y[ring[k]], edge[k == 0 ? n - 1 : k - 1], edge[k], d, out[k]);
+    convex = convex && !sharp_reflex(out[k]);
   }
   return convex;
 }
@@ -719,11 +709,7 @@ Closest closest_feature_first(const Model& m, Index b, Index kb, double px, doub
     y = m.gp.y[g];
   };
   bool convex = true;
-  for (Index k = 0; k < n; ++k) {
-    const Vertex& v = vertex_at(k);
-    const double sin_t = v.n0x * v.n1y - v.n0y * v.n1x, cos_t = v.n0x * v.n1x + v.n0y * v.n1y;
-    convex = convex && !(sin_t < 0 && cos_t < kCosFlatTurn);
-  }
+  for (Index k = 0; k < n; ++k) convex = convex && !sharp_reflex(vertex_at(k));
   return search_feature_first(n, wrap(kb, n), px, py, d, convex, vertex_at, position_at);
 }
 

@@ -3,6 +3,7 @@
 // A block boundary is its counter-clockwise ring of gridpoints. Vertex k of block b is ring_gp[
 // ring_offset[b] + k]; edge k runs from vertex k to vertex k+1 (mod ring size); its outward normal is
 // the edge direction turned -90 degrees.
+#include <cmath>
 #include <cstdint>
 #include <limits>
 #include <span>
@@ -28,6 +29,17 @@ struct Vertex {
   double cx = 0, cy = 0, r = 0;                     // arc centre and radius (rounded only)
   bool rounded = false;                             // convex, interior angle < 180 deg - kFlatTurn
 };
+
+// A reflex vertex turning by more than kFlatTurn (a concave corner of the ring). Blocks without one are
+// convex up to the flat vertices, which is what lets a search stop at the current edge
+// (search_feature_first, "settled"). The turn from the edge normals (their cross product is the
+// tangents' one).
+inline const double kCosFlatTurn = std::cos(kFlatTurn);  // once, not a guarded static per call
+
+inline bool sharp_reflex(const Vertex& v) {
+  const double sin_t = v.n0x * v.n1y - v.n0y * v.n1x, cos_t = v.n0x * v.n1x + v.n0y * v.n1y;
+  return sin_t < 0 && cos_t < kCosFlatTurn;
+}
 
 // Rounding of vertex k (local ring index) of block b with rounding length d, at current positions.
 Vertex vertex_rounding(const Model& m, Index b, Index k, double d);

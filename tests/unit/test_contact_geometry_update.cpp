@@ -256,11 +256,7 @@ TEST(ContactGeometryUpdate, SettledSearchChoosesTheWindowsFeatureAroundFlatVerti
     for (Index b = 0; b < static_cast<Index>(m.blocks.size()); ++b) {
       const Index n = m.blocks.ring_size(b);
       bool convex = true;
-      for (Index k = 0; k < n; ++k) {
-        const Vertex v = vertex_rounding(m, b, k, d);
-        const double sin_t = v.n0x * v.n1y - v.n0y * v.n1x, cos_t = v.n0x * v.n1x + v.n0y * v.n1y;
-        convex = convex && !(sin_t < 0 && cos_t < std::cos(kFlatTurn));
-      }
+      for (Index k = 0; k < n; ++k) convex = convex && !sharp_reflex(vertex_rounding(m, b, k, d));
       ++blocks;
       if (convex) ++convex_blocks;
       for (Index kb = 0; kb < n; ++kb) {
