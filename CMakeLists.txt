@@ -10,7 +10,7 @@ endif()
 # -O3 without -ffast-math: the step must give the same bits on every rank count (docs/parallel.md).
 # -ffp-contract=off: no fused multiply-adds, so every instruction set gives the same bits (an FMA
 # rounds once where a multiply then an add rounds twice); -O3 and x86-64-v3 only change how the same
-# IEEE operations are scheduled and vectorised (docs/performance.md, "Session 20").
+# IEEE operations are scheduled and vectorised (docs/performance.md measures each flag).
 set(CMAKE_CXX_FLAGS_RELEASE "-O3 -DNDEBUG")
 add_compile_options(-ffp-contract=off)
 # -fno-trapping-math: nothing here enables or tests floating-point exceptions (NaN and instability are
@@ -24,9 +24,9 @@ add_compile_options(-fno-math-errno)
 # The widest of x86-64-v4 (AVX-512 F/BW/CD/DQ/VL) and x86-64-v3 (AVX2, FMA, BMI2; 2013 on) that the
 # building machine runs. v3: 5-8 % faster steps on the Prestwood cases (wider vector loads and stores,
 # more registers); v4 on top: 4-8 % (masked loops vectorise, packed double-to-int64 conversions;
-# docs/performance.md "Session 21"). Same bits on all three (no contraction, IEEE square roots and
-# divisions). ARCHDEM_ARCH=baseline for a binary that must run on older x86-64, =x86-64-v3 or
-# =x86-64-v4 to force one, =auto (default) to ask the building CPU.
+# docs/performance.md). Same bits on all three (no contraction, IEEE square roots and divisions).
+# ARCHDEM_ARCH=baseline for a binary that must run on older x86-64, =x86-64-v3 or =x86-64-v4 to
+# force one, =auto (default) to ask the building CPU.
 set(ARCHDEM_ARCH "auto" CACHE STRING "auto | baseline | x86-64-v3 | x86-64-v4")
 if(ARCHDEM_ARCH STREQUAL "auto" AND CMAKE_SYSTEM_PROCESSOR MATCHES "x86_64|AMD64" AND NOT ARCHDEM_FUZZ)
   include(CheckCXXSourceRuns)
@@ -98,38 +98,111 @@ find_package(PkgConfig REQUIRED)
 pkg_check_modules(TOMLPP REQUIRED IMPORTED_TARGET tomlplusplus)
 find_package(GTest REQUIRED)
 
-# --- the library: every .cpp under src/ except the thin mains in src/app ---
-file(GLOB_RECURSE ARCHDEM_SOURCES CONFIGURE_DEPENDS ${PROJECT_SOURCE_DIR}/src/*.cpp)
-list(FILTER ARCHDEM_SOURCES EXCLUDE REGEX "/src/app/")
-add_library(archdem STATIC ${ARCHDEM_SOURCES})
-target_include_directories(archdem PUBLIC ${PROJECT_SOURCE_DIR}/include PRIVATE ${PROJECT_SOURCE_DIR}/src)
-target_compile_options(archdem PRIVATE -Wall -Wextra)
-target_include_directories(archdem SYSTEM PRIVATE ${HDF5_INCLUDE_DIRS} ${METIS_INCLUDE_DIR})
-target_compile_definitions(archdem PRIVATE ${HDF5_DEFINITIONS} ARCHDEM_VERSION="${PROJECT_VERSION}")
-# The files that use CGAL (src/geometry/, the case build).
-file(GLOB ARCHDEM_CGAL_USERS ${PROJECT_SOURCE_DIR}/src/geometry/*.cpp)
+# --- the library: one static library per layer, archdem_<layer> from src/<layer>/ ---
+# A layer links (PUBLIC) only the layers it may use. All layers share the include paths src/ and
+# include/, so tests/layering/check_layers.py (ctest unit.layering) checks every #include of src/ and
+# include/ against the same table. Directly below each layer:
+#   core      types, the model, fixed point, exact sums, the Communicator interface
+#   physics   the contact and zone laws, the kernels, energies                       -> core
+#   contact   contact detection and geometry                                           -> physics
+#   solver    the step, stages, histories, hinges                                      -> contact
+#   geometry  polygons, meshes, Voronoi blocks: the only CGAL user                     -> core
+#   build     case descriptions and the bridge generator                               -> geometry
+#   io        case files, checkpoints, results files, summaries                        -> solver
+#   parallel  decomposition, halo exchange, run output: the only MPI user              -> io
+#   run       the run driver of archdem-mpi                          -> parallel io solver build
+set(ARCHDEM_LAYERS core physics contact solver geometry build io parallel run)
+set(ARCHDEM_LAYER_USES_core "")
+set(ARCHDEM_LAYER_USES_physics core)
+set(ARCHDEM_LAYER_USES_contact physics)
+set(ARCHDEM_LAYER_USES_solver contact)
+set(ARCHDEM_LAYER_USES_geometry core)
+set(ARCHDEM_LAYER_USES_build geometry)
+set(ARCHDEM_LAYER_USES_io solver)
+set(ARCHDEM_LAYER_USES_parallel io)
+set(ARCHDEM_LAYER_USES_run parallel io solver build)
+# Every directory of src/ is a layer or the thin mains of src/app: a new directory needs a row above.
+file(GLOB ARCHDEM_SRC_DIRS LIST_DIRECTORIES true RELATIVE ${PROJECT_SOURCE_DIR}/src ${PROJECT_SOURCE_DIR}/src/*)
+foreach(dir ${ARCHDEM_SRC_DIRS})
+  if(IS_DIRECTORY ${PROJECT_SOURCE_DIR}/src/${dir} AND NOT dir STREQUAL "app" AND NOT dir IN_LIST ARCHDEM_LAYERS)
+    message(FATAL_ERROR "src/${dir} is not a layer: add it to ARCHDEM_LAYERS in CMakeLists.txt")
+  endif()
+endforeach()
+
+# HDF5 for the layers that read and write HDF5 files (io; parallel for the MPI-IO file access) and for
+# the tests and fuzz targets that edit case files. The parallel HDF5's H5public.h includes <mpi.h>
+# itself, so these need MPI's include directories to compile, although only src/parallel calls MPI.
+add_library(archdem_hdf5 INTERFACE)
+target_include_directories(archdem_hdf5 SYSTEM INTERFACE ${HDF5_INCLUDE_DIRS}
+                           $<TARGET_PROPERTY:MPI::MPI_C,INTERFACE_INCLUDE_DIRECTORIES>)
+target_compile_definitions(archdem_hdf5 INTERFACE ${HDF5_DEFINITIONS})
+target_link_libraries(archdem_hdf5 INTERFACE ${HDF5_C_LIBRARIES})
+
+# archdem_<layer>: every .cpp under src/<layer>/ (globbed at each build, so new files are picked up).
+function(archdem_add_layer layer)
+  file(GLOB_RECURSE sources CONFIGURE_DEPENDS ${PROJECT_SOURCE_DIR}/src/${layer}/*.cpp)
+  if(NOT sources)
+    return()  # a directory begun with headers only: no library yet
+  endif()
+  add_library(archdem_${layer} STATIC ${sources})
+  target_include_directories(archdem_${layer} PUBLIC ${PROJECT_SOURCE_DIR}/include PRIVATE ${PROJECT_SOURCE_DIR}/src)
+  target_compile_options(archdem_${layer} PRIVATE -Wall -Wextra)
+  target_compile_definitions(archdem_${layer} PRIVATE ARCHDEM_VERSION="${PROJECT_VERSION}")
+  foreach(used ${ARCHDEM_LAYER_USES_${layer}})
+    target_link_libraries(archdem_${layer} PUBLIC archdem_${used})
+  endforeach()
+  if(NOT layer STREQUAL "geometry")
+    # CGAL's target adds -frounding-math to the files that use it: its interval arithmetic switches
+    # the rounding mode. Only src/geometry/ uses CGAL (when a case is built, never in a step, and CGAL
+    # restores the mode); every other layer is compiled for the default rounding mode, the one it runs
+    # in, stated here so that CGAL's options reaching a layer cannot change it. Same values; but under
+    # -frounding-math a square root depends on the mode, i.e. on global state, and no loop with one
+    # vectorises (the ring roundings of the contact update).
+    target_compile_options(archdem_${layer} PRIVATE -fno-rounding-math)
+  endif()
+endfunction()
+foreach(layer ${ARCHDEM_LAYERS})
+  if(EXISTS ${PROJECT_SOURCE_DIR}/src/${layer})  # src/run: the run driver, when it is there
+    archdem_add_layer(${layer})
+  endif()
+endforeach()
+# Each third-party library on the layers that use it, PRIVATE, so that its include directories and
+# options do not reach the layers above. MPI on parallel alone: core, physics, contact, solver,
+# geometry and build never get MPI's include directories, so an #include <mpi.h> there does not
+# compile; io gets them only for HDF5's headers (archdem_hdf5).
+target_link_libraries(archdem_geometry PRIVATE Eigen3::Eigen CGAL::CGAL)
 if(ARCHDEM_SANITIZE OR ARCHDEM_FUZZ)
   # CGAL's arrangement iterators cast list nodes to the derived face type before it is fully that
   # type (CGAL/Arrangement_2/Arrangement_2_iterators.h:458), which UBSan's vptr check reports. Not
-  # our code and harmless in practice: vptr off for the three files that use CGAL, on elsewhere.
-  set_source_files_properties(${ARCHDEM_CGAL_USERS} PROPERTIES COMPILE_OPTIONS -fno-sanitize=vptr)
+  # our code and harmless in practice: vptr off for src/geometry/, the files that use CGAL, on elsewhere.
+  target_compile_options(archdem_geometry PRIVATE -fno-sanitize=vptr)
 endif()
-target_link_libraries(archdem PUBLIC MPI::MPI_C ${HDF5_C_LIBRARIES} ${METIS_LIBRARY}
-                      PRIVATE Eigen3::Eigen CGAL::CGAL PkgConfig::TOMLPP)
-# CGAL's target adds -frounding-math to every file of the library: its interval arithmetic switches the
-# rounding mode. Only src/geometry/ uses CGAL (when a case is built, never in a step, and CGAL restores
-# the mode), so the other files are compiled for the default rounding mode, the one they run in. Same
-# values; but under -frounding-math a square root depends on the mode, i.e. on global state, and no
-# loop with one vectorises (the ring roundings of the contact update).
-set(ARCHDEM_CGAL_FREE ${ARCHDEM_SOURCES})
-list(REMOVE_ITEM ARCHDEM_CGAL_FREE ${ARCHDEM_CGAL_USERS})
-set_property(SOURCE ${ARCHDEM_CGAL_FREE} APPEND PROPERTY COMPILE_OPTIONS -fno-rounding-math)
+target_link_libraries(archdem_build PRIVATE PkgConfig::TOMLPP)
+target_link_libraries(archdem_io PRIVATE archdem_hdf5)
+target_include_directories(archdem_parallel SYSTEM PRIVATE ${METIS_INCLUDE_DIR})
+target_link_libraries(archdem_parallel PRIVATE MPI::MPI_C archdem_hdf5 ${METIS_LIBRARY})
 
-# --- thin executables ---
+# archdem: all layers, for the tests and fuzz targets.
+add_library(archdem INTERFACE)
+foreach(layer ${ARCHDEM_LAYERS})
+  if(TARGET archdem_${layer})
+    target_link_libraries(archdem INTERFACE archdem_${layer})
+  endif()
+endforeach()
+
+# --- thin executables, each linking the layers it uses ---
+set(ARCHDEM_APP_USES_archdem-mpi parallel io solver)
+if(TARGET archdem_run)
+  set(ARCHDEM_APP_USES_archdem-mpi run)
+endif()
+set(ARCHDEM_APP_USES_archdem-build build io)
+set(ARCHDEM_APP_USES_archdem-bench solver io build)
 foreach(app archdem-mpi archdem-build archdem-bench)
   if(EXISTS ${PROJECT_SOURCE_DIR}/src/app/${app}.cpp)
     add_executable(${app} src/app/${app}.cpp)
-    target_link_libraries(${app} PRIVATE archdem)
+    foreach(used ${ARCHDEM_APP_USES_${app}})
+      target_link_libraries(${app} PRIVATE archdem_${used})
+    endforeach()
     target_include_directories(${app} PRIVATE ${PROJECT_SOURCE_DIR}/src)
     target_compile_definitions(${app} PRIVATE ARCHDEM_VERSION="${PROJECT_VERSION}")
   endif()

@@ -5,7 +5,7 @@ foreach(target fuzz_case_file fuzz_description)
   add_executable(${target} ${target}.cpp)
   target_link_libraries(${target} PRIVATE archdem)
   target_include_directories(${target} PRIVATE ${PROJECT_SOURCE_DIR}/src)
-  target_include_directories(${target} SYSTEM PRIVATE ${HDF5_INCLUDE_DIRS})
+  target_link_libraries(${target} PRIVATE archdem_hdf5)
   target_link_options(${target} PRIVATE -fsanitize=fuzzer)
 endforeach()
 

@@ -1,8 +1,9 @@
 #pragma once
+// The one interface between the solver and inter-rank communication (ExaMiniMD style), also the one
+// through which the results file (src/io) agrees on failures. The MPI implementation, MpiCommunicator,
+// lives in src/parallel/, the only code that includes <mpi.h> or calls MPI (ctest unit.layering checks
+// it); SerialCommunicator lets the same solver run without MPI. Physics kernels never see this.
 #include <cmath>
-// The one interface between the solver and inter-rank communication (ExaMiniMD style). The MPI
-// implementation lives in src/parallel/ (the only place that includes <mpi.h>); SerialCommunicator
-// lets the same solver run without MPI. Physics kernels never see this.
 #include <cstdint>
 #include <memory>
 #include <span>

@@ -1,16 +1,18 @@
-// Parallel HDF5 writes. This file includes <mpi.h> only for the MPI-IO file-access property
-// (H5Pset_fapl_mpio); all other MPI use lives in src/parallel (docs/parallel.md).
-// C API only: keep Open MPI's C++ bindings (and their link dependency) out.
+// Parallel HDF5 writes. The ranks' agreement on a failure goes through the Communicator and the file
+// is opened with the caller's file-access property list: no MPI here (src/parallel is the only MPI
+// user, docs/parallel.md). The parallel hdf5.h includes <mpi.h> itself: C API only, keep Open MPI's
+// C++ bindings (and their link dependency) out.
 #define OMPI_SKIP_MPICXX 1
 #define MPICH_SKIP_MPICXX 1
 #include "io/results_writer.hpp"
 
 #include <hdf5.h>
-#include <mpi.h>
 
 #include <cstdio>
 #include <fstream>
 #include <stdexcept>
+
+#include "archdem/communicator.hpp"
 
 namespace archdem {
 
@@ -125,23 +127,14 @@ std::vector<double> read_by_id(hid_t file, const std::string& path, const std::v
   return out;
 }
 
-hid_t mpio_access() {
-  hid_t fapl = H5Pcreate(H5P_FILE_ACCESS);
-  H5Pset_fapl_mpio(fapl, MPI_COMM_WORLD, MPI_INFO_NULL);
-  return fapl;
-}
-
 }  // namespace
 
-ResultsWriter::ResultsWriter(const std::string& path) {
+ResultsWriter::ResultsWriter(const std::string& path, Communicator& comm, std::int64_t file_access) : comm_(&comm) {
   // Our messages name what failed; HDF5's own error stack (dozens of lines per failed write) is not
   // printed.
   H5Eset_auto2(H5E_DEFAULT, nullptr, nullptr);
-  H5 fapl{mpio_access(), H5Pclose};
-  file_ = H5Fcreate(path.c_str(), H5F_ACC_TRUNC, H5P_DEFAULT, fapl.id);
-  int bad = file_ < 0 ? 1 : 0;
-  MPI_Allreduce(MPI_IN_PLACE, &bad, 1, MPI_INT, MPI_LOR, MPI_COMM_WORLD);
-  if (bad) {
+  file_ = H5Fcreate(path.c_str(), H5F_ACC_TRUNC, H5P_DEFAULT, file_access);
+  if (comm_->any(file_ < 0)) {
     if (file_ >= 0) H5Fclose(file_);
     file_ = -1;
     throw RunError("cannot create results file '" + path + "'");
@@ -166,12 +159,12 @@ ResultsWriter::~ResultsWriter() { close_file(file_); }
 void ResultsWriter::flush() { H5Fflush(file_, H5F_SCOPE_GLOBAL); }
 
 void ResultsWriter::close() {
-  int bad = 0;
-  bad = close_file(file_) ? 0 : 1;
+  const bool closed = close_file(file_);
   file_ = -1;
-  MPI_Allreduce(MPI_IN_PLACE, &bad, 1, MPI_INT, MPI_LOR, MPI_COMM_WORLD);
-  if (bad) throw RunError("cannot finish writing the results file (disk full or I/O error)");
+  if (comm_->any(!closed)) throw RunError("cannot finish writing the results file (disk full or I/O error)");
 }
+
+int ResultsWriter::rank() const { return comm_->rank(); }
 
 void ResultsWriter::write_field(const std::string& path, std::size_t n, const std::vector<GlobalId>& gid,
                                 const std::vector<std::int64_t>& v) {
@@ -180,8 +173,7 @@ void ResultsWriter::write_field(const std::string& path, std::size_t n, const st
 }
 
 void ResultsWriter::write_histories(const std::vector<History>& hs) {
-  int rank = 0;
-  MPI_Comm_rank(MPI_COMM_WORLD, &rank);
+  const int rank = comm_->rank();
   for (const History& h : hs) {
     const std::vector<GlobalId> none;
     std::vector<GlobalId> all;
@@ -291,10 +283,9 @@ void write_xdmf(const std::string& path, const std::string& h5, std::size_t ngp,
   if (!f || std::rename((path + ".tmp").c_str(), path.c_str()) != 0) throw RunError("cannot write '" + path + "'");
 }
 
-std::vector<double> read_field_collective(const std::string& file, const std::string& path,
+std::vector<double> read_field_collective(const std::string& file, std::int64_t file_access, const std::string& path,
                                           const std::vector<GlobalId>& gid) {
-  H5 fapl{mpio_access(), H5Pclose};
-  H5 f{H5Fopen(file.c_str(), H5F_ACC_RDONLY, fapl.id), H5Fclose};
+  H5 f{H5Fopen(file.c_str(), H5F_ACC_RDONLY, file_access), H5Fclose};
   if (f.id < 0) throw RunError("cannot open '" + file + "'");
   return read_by_id(f.id, path, gid);
 }

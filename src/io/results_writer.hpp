@@ -1,7 +1,8 @@
 #pragma once
-// results.h5: histories and fields of a run, written collectively with parallel HDF5 (MPI-IO) into one
-// file laid out by global id, so the file does not depend on the number of ranks (docs/parallel.md).
-// Every call is collective over MPI_COMM_WORLD (MPI must be initialised).
+// results.h5: histories and fields of a run, written collectively with parallel HDF5 into one file
+// laid out by global id, so the file does not depend on the number of ranks (docs/parallel.md).
+// Every call is collective over the writer's ranks. io calls no MPI: the ranks come as a Communicator
+// and the MPI-IO file access as an HDF5 property list, both made in src/parallel.
 #include <cstdint>
 #include <string>
 #include <vector>
@@ -10,9 +11,17 @@
 
 namespace archdem {
 
+class Communicator;
+
 class ResultsWriter {
  public:
-  // Creates (truncates) `path`. Throws RunError on every rank when the file cannot be created.
+  // Creates (truncates) `path` on every rank of `comm`. `file_access` (an hid_t) is an HDF5 file-access
+  // property list that opens a file on all of those ranks (parallel/parallel_file_access.hpp makes the
+  // MPI-IO one); it is used here only, the caller keeps and closes it. `comm` must outlive the writer.
+  // Throws RunError on every rank when the file cannot be created.
+  ResultsWriter(const std::string& path, Communicator& comm, std::int64_t file_access);
+  // The same over all MPI ranks (MPI must be initialised). Defined with the MPI side, in
+  // src/parallel/parallel_file_access.cpp, so that a program using it links the parallel layer.
   explicit ResultsWriter(const std::string& path);
   ~ResultsWriter();
   ResultsWriter(const ResultsWriter&) = delete;
@@ -41,8 +50,11 @@ class ResultsWriter {
   // Closes the file (collective). Throws RunError on every rank when any rank's close failed (data
   // that HDF5 held back could not be written: disk full, I/O error). The destructor closes silently.
   void close();
+  // This rank among the writer's ranks (rank 0 writes what every rank holds, e.g. the histories).
+  int rank() const;
 
  private:
+  Communicator* comm_;
   std::int64_t file_ = -1;  // hid_t
 };
 
@@ -57,8 +69,9 @@ void write_xdmf(const std::string& path, const std::string& h5_name, std::size_t
 // without MPI_Finalize (std::_Exit) after reporting.
 bool results_io_failed();
 
-// Opens an existing results file for collective reading (tests, restart tools).
-std::vector<double> read_field_collective(const std::string& file, const std::string& path,
+// Opens an existing results file for collective reading (tests, restart tools), with the file-access
+// property list `file_access` as in ResultsWriter.
+std::vector<double> read_field_collective(const std::string& file, std::int64_t file_access, const std::string& path,
                                           const std::vector<GlobalId>& gid);
 
 }  // namespace archdem

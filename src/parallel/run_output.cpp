@@ -5,9 +5,6 @@
 #include <cstdio>
 #include <tuple>
 
-#define OMPI_SKIP_MPICXX 1
-#include <mpi.h>
-
 #include "archdem/solver.hpp"
 #include "io/results_writer.hpp"
 #include "parallel/loading_monitor.hpp"
@@ -15,14 +12,6 @@
 #include "parallel/mpi_communicator.hpp"
 
 namespace archdem {
-
-namespace {
-bool comm_rank_is_zero() {
-  int r = 0;
-  MPI_Comm_rank(MPI_COMM_WORLD, &r);
-  return r == 0;
-}
-}  // namespace
 
 RunCounts count_run(const Decomposition& d, MpiCommunicator& comm) {
   Decomposition& dd = const_cast<Decomposition&>(d);
@@ -79,7 +68,7 @@ void write_mesh(ResultsWriter& w, Decomposition& d) {
   // the block of every gridpoint and zone, and the kind of every block. Rank 0 holds the global
   // topology and writes all of it; the other ranks take part in the collective writes with nothing.
   const Model& gm = d.global().model;
-  const bool root = comm_rank_is_zero();
+  const bool root = w.rank() == 0;
   auto all_ids = [&](std::size_t n) {
     std::vector<GlobalId> ids;
     if (root)

@@ -47,7 +47,8 @@ foreach(np 1 3)
 endforeach()
 
 # End to end: archdem-build a Prestwood case, run archdem-mpi on 1, 2, 3, 4 ranks, compare results.h5
-# (issue 4: bitwise for np = 1 to 4; 4 ranks are oversubscribed on a 2-core machine).
+# bitwise: a run's results must not depend on the number of ranks (docs/parallel.md); 4 ranks are
+# oversubscribed on a 2-core machine.
 add_test(NAME mpi.app_build_case
          COMMAND $<TARGET_FILE:archdem-build> ${PROJECT_SOURCE_DIR}/cases/prestwood/prestwood-default.toml
                  -o ${out}/app_case.h5)
