@@ -17,7 +17,7 @@ A table sits in a Markdown file between two marker comments, which --write keeps
     ...
     <!-- table:peaks end -->
 
-Tables: peaks, hinges, acceptance, wall-times.
+Tables: acceptance, peaks, hinges, details, wall-times.
 """
 import argparse
 import csv
@@ -134,6 +134,22 @@ def table_hinges(reference, runs):
     return markdown(["run", "engine", "hinges at the peak (joint, face)", "at the end", "hinge near the platen"], out)
 
 
+def table_details(reference, runs):
+    out = []
+    for run, row in runs.values():
+        if row is None or row.number("first_damage_load_kN") is None:
+            continue
+        share = row.number("contact_generated_share")
+        out.append([run["label"], row.engine, fixed(row.number("first_damage_load_kN"), 1),
+                    fixed(row.number("first_fill_damage_load_kN"), 1), fixed(row.number("max_overlap_over_rounding"), 2),
+                    fixed(row.number("largest_over_1mm_mean"), 2), signed_pct(None if share is None else 100.0 * share),
+                    row.text("remaps") or "–"])
+    header = ["run", "engine", f"first ring-joint crack or slip (kN; experiment's first damage "
+              f"{reference['experiment_first_damage_kN']:.0f})", "first fill damage (kN)", "deepest overlap / d",
+              "largest sample / its 1-mm mean", "contacts' own energy, whole run (% of work)", "re-detections"]
+    return markdown(header, out)
+
+
 def criterion_value(criterion, runs, experiment):
     """(measured text, met?) of one acceptance criterion."""
     rows = [runs[c][1] for c in criterion["runs"]]
@@ -187,6 +203,7 @@ def all_tables():
     runs = runs_by_case(reference, sources, cache)
     return {"peaks": table_peaks(reference, runs),
             "hinges": table_hinges(reference, runs),
+            "details": table_details(reference, runs),
             "acceptance": table_acceptance(reference, runs),
             "wall-times": table_wall_times(reference, sources, cache)}
 
