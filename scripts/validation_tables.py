@@ -17,7 +17,7 @@ A table sits in a Markdown file between two marker comments, which --write keeps
     ...
     <!-- table:peaks end -->
 
-Tables: acceptance, peaks, hinges, details, wall-times.
+Tables: acceptance, peaks, hinges, details, wall-times, run-times.
 """
 import argparse
 import csv
@@ -197,6 +197,17 @@ def table_wall_times(reference, sources, cache):
     return markdown(header, out)
 
 
+def table_run_times(reference, sources, cache):
+    out = []
+    for w in reference["wall_times"]:
+        row = find_run(w["study"], w["case"], sources, cache, first_only=True)
+        if row is None or not w.get("readme"):
+            continue
+        note = f" ({w['note']})" if "note" in w else ""
+        out.append([w["label"], row.text("zones"), f"{row.number('wall_time_s') / 60.0:.1f}{note}"])
+    return markdown(["case", "zones", f"wall time on 2 cores (min), engine {sources[0][1]}"], out)
+
+
 def all_tables():
     reference = tomllib.loads((DATA / "reference.toml").read_text())
     sources, cache = read_sources(reference)
@@ -205,7 +216,8 @@ def all_tables():
             "hinges": table_hinges(reference, runs),
             "details": table_details(reference, runs),
             "acceptance": table_acceptance(reference, runs),
-            "wall-times": table_wall_times(reference, sources, cache)}
+            "wall-times": table_wall_times(reference, sources, cache),
+            "run-times": table_run_times(reference, sources, cache)}
 
 
 # ---------------------------------------------------------------- files
