@@ -3,6 +3,7 @@
 // joint's stiffness against closed forms: a base block (fixed, or on rollers at its bottom) and a top
 // block of width L resting on it along y = 0, loaded on its top face (or along the joint row).
 #include <algorithm>
+#include <cmath>
 #include <cstdio>
 #include <vector>
 
@@ -25,6 +26,9 @@ struct JointAssemblySpec {
   // Second top block: the top is split at x = split (0 < split < L) into two blocks side by side, so
   // the joint has a T-junction (three blocks meet) at x = split. 0: one top block.
   double split = 0.0;
+  // Lean of the blocks' sides at the ends of the joint, rad: > 0 turns both blocks' corners there
+  // obtuse (90 deg + lean; 30 deg gives the 120 deg corners of a regular Voronoi junction), < 0 acute.
+  double side_lean = 0.0;
 };
 
 struct JointAssembly {
@@ -50,15 +54,20 @@ inline JointAssembly make_joint_assembly(const JointAssemblySpec& s) {
   m.zone_materials.push_back({ZoneLaw::Elastic, s.density, s.young, s.poisson});
   // Strong bond: the joint stays elastic (no slip, no opening) under the loads of these tests.
   add_joint(m, s.kn, s.ks, 45.0, 1e12, 1e12, 45.0);
-  j.base = add_rect_block(m, -s.overhang, -s.base_height, s.L + s.overhang, 0.0, s.base_nx, s.base_ny,
-                          BlockKind::Generic, 0);
+  const double top_out = s.top_height * std::tan(s.side_lean), base_out = s.base_height * std::tan(s.side_lean);
+  const double b0 = -s.overhang, b1 = s.L + s.overhang;
+  j.base = add_quad_block(m, {{{b0 - base_out, -s.base_height}, {b1 + base_out, -s.base_height}, {b1, 0}, {b0, 0}}},
+                          s.base_nx, s.base_ny, BlockKind::Generic, 0);
+  auto add_top = [&](double x0, double x1, double out0, double out1, int nx) {
+    j.top_blocks.push_back(add_quad_block(m, {{{x0, 0}, {x1, 0}, {x1 + out1, s.top_height}, {x0 - out0, s.top_height}}},
+                                          nx, s.top_ny, BlockKind::Generic, 0));
+  };
   if (s.split > 0) {
     const int left_nx = static_cast<int>(std::lround(s.top_nx * s.split / s.L));
-    j.top_blocks.push_back(add_rect_block(m, 0, 0, s.split, s.top_height, left_nx, s.top_ny, BlockKind::Generic, 0));
-    j.top_blocks.push_back(
-        add_rect_block(m, s.split, 0, s.L, s.top_height, s.top_nx - left_nx, s.top_ny, BlockKind::Generic, 0));
+    add_top(0, s.split, top_out, 0, left_nx);
+    add_top(s.split, s.L, 0, top_out, s.top_nx - left_nx);
   } else {
-    j.top_blocks.push_back(add_rect_block(m, 0, 0, s.L, s.top_height, s.top_nx, s.top_ny, BlockKind::Generic, 0));
+    add_top(0, s.L, top_out, top_out, s.top_nx);
   }
   const double eps = 1e-9;
   if (s.base_fixed) {

@@ -187,3 +187,30 @@ TEST(Verification, JointRotationalStiffnessFollowsTheTrapezoidalRule) {
                 continuum / o.r.slope, 1 + 2.0 / (n * n));
   }
 }
+
+// Joint ends whose corners are not square, as at a Voronoi junction (60 to 140 deg on both blocks; the
+// third cell of a junction left out), closed by up to 0.3 d: still kn L within 1 %. (The rounded-corner
+// geometry assumes overlaps below the arc radius d tan(alpha / 2) of a corner of interior angle alpha;
+// from about that closure the end contacts' normals turn to the other block's side, which this test
+// stays below, and corners of 120 deg and more gain contact length with the closure, 0.1 to 0.3 d per
+// end at 0.3 d.)
+TEST(Verification, JointNormalStiffnessWithObliqueEnds) {
+  for (double corner_deg : {60.0, 90.0, 120.0, 140.0})
+    for (int n : {1, 8})
+      for (double closure : {0.01, 0.3}) {
+        SCOPED_TRACE(std::to_string(corner_deg) + " deg corners, " + std::to_string(n) + " zones, closure " +
+                     std::to_string(closure) + " d");
+        JointAssemblySpec s;
+        s.top_nx = s.base_nx = n;
+        s.side_lean = deg2rad(corner_deg - 90.0);
+        ASSERT_EQ(s.kn, kn);
+        const double load = kn * L * closure * s.rounding;
+        const Outcome o = run_to_equilibrium(s, [&](JointAssembly& j) { add_face_load(j.c.model, j.top_face, load, 0, 0); });
+        ASSERT_TRUE(o.stage.reached) << "ratio " << o.stage.final_ratio;
+        EXPECT_NEAR(o.r.normal, load, 1e-4 * load);
+        const double stiffness = o.r.normal / o.r.closure;
+        EXPECT_NEAR(stiffness, kn * L, 0.01 * kn * L);
+        std::printf("%5.1f deg, n = %d, closure %.3f d: K / (kn L) = %.6f, lengths / L = %.6f\n", corner_deg, n,
+                    o.r.closure / s.rounding, stiffness / (kn * L), o.r.length / L);
+      }
+}
