@@ -699,7 +699,8 @@ def main(argv=None):
     ap.add_argument("study", help="study file (TOML or JSON)")
     ap.add_argument("--out", default="studies", help="folder for all studies (default ./studies)")
     ap.add_argument("--np", type=int, help="ranks per case (default: the study's 'ranks', else 1)")
-    ap.add_argument("--bin", default=str(ROOT / "build"), help="folder with archdem-build and archdem-mpi")
+    ap.add_argument("--bin", default=os.environ.get("ARCHDEM_BUILD", str(ROOT / "build")),
+                    help="folder with archdem-build and archdem-mpi (default $ARCHDEM_BUILD, else build/ in the tree)")
     ap.add_argument("--mpirun", default="mpirun", help="MPI launcher command (default mpirun)")
     ap.add_argument("--always-mpirun", action="store_true", help="use the launcher also for one rank")
     ap.add_argument("--checkpoint-every", type=int, default=20000, help="steps between checkpoints (default 20000)")

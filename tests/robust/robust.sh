@@ -4,10 +4,12 @@
 # Every check prints what it verifies and exits non-zero with a message when it does not hold.
 set -uo pipefail
 check=$1 build=$2 src=$3 work=$4
+# The scripts' settings (Python, Open MPI as root), for the build under test.
+ARCHDEM_BUILD=$build
+source "$src/scripts/common.sh"
 mpi=$build/archdem-mpi
 builder=$build/archdem-build
-py=/usr/bin/python3
-export OMPI_ALLOW_RUN_AS_ROOT=1 OMPI_ALLOW_RUN_AS_ROOT_CONFIRM=1 OMPI_MCA_btl_vader_single_copy_mechanism=none
+py=$ARCHDEM_PYTHON
 export OMPI_MCA_rmaps_base_oversubscribe=1
 mkdir -p "$work"
 fail() { echo "FAIL ($check): $*" >&2; exit 1; }
