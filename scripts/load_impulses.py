@@ -15,7 +15,7 @@ import sys
 
 import numpy as np
 
-from plot_load_displacement import loading_histories  # the loading-stage records, one rule for all
+from archdem_results import loading_histories  # the loading-stage records, one rule for all
 
 
 def analyse(run, histories=None):

@@ -8,36 +8,14 @@ and the paper's single-block model (219 kN) marked.
 RUN_DIR is an archdem-mpi output folder (results.h5 and summary.json). Used by scripts/study.py.
 """
 import argparse
-import json
 import pathlib
 
-import h5py
 import numpy as np
+
+from archdem_results import loading_histories, read_summary
 
 EXPERIMENT_KN = 228.0
 PAPER_KN = 219.0
-
-
-def loading_histories(run_dir, names=()):
-    """(summary, displacement mm, load kN, {name: history}) over the last loading stage of a run:
-    the records after the steps of the stages before it. `names`: further histories to select; those
-    the file lacks are left out of the dict (a caller that needs one gets its KeyError there)."""
-    run_dir = pathlib.Path(run_dir)
-    summ = json.loads((run_dir / "summary.json").read_text())
-    with h5py.File(run_dir / "results.h5", "r") as f:
-        h = f["histories"]
-        step = h["step"][()]
-        load = h["platen_reaction"][()] * 1e-3
-        uy = h["platen_uy"][()]
-        extra = {n: h[n][()] for n in names if n in h}
-    # The loading stage is the last stage; its steps follow those of the stages before it. A run stopped
-    # inside a stage (interrupted, failed) lists only the stages it completed, whose steps then fall
-    # short of the run's: its records past all of them are the running stage's.
-    stages = summ.get("stages", [])
-    listed = sum(s["steps"] for s in stages)
-    start = listed if listed < summ.get("steps", listed) else listed - (stages[-1]["steps"] if stages else 0)
-    sel = step > start
-    return summ, -uy[sel] * 1e3, load[sel], {n: v[sel] for n, v in extra.items()}
 
 
 def loading_curve(run_dir):
@@ -71,7 +49,7 @@ def plot_runs(runs, out, title="", mark_reference=True):
         if not load.size:
             continue
         # Label and marker: the run's smoothed peak (summary.json), at its displacement.
-        summ = json.loads((pathlib.Path(d) / "summary.json").read_text())
+        summ = read_summary(d)
         pk = summ.get("peak_load_kN") or float(load[peak])
         line, = ax.plot(disp, load, lw=1.2, label=f"{label} ({pk:.0f} kN)")
         ax.plot(disp[peak], pk, "o", ms=4, color=line.get_color())

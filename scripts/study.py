@@ -457,10 +457,10 @@ _READ_THEM = object()  # default of the column functions: read the run's histori
 
 def run_histories(run_dir):
     """The loading-stage histories of a run that the gather's columns use, read once
-    (plot_load_displacement.loading_histories); None without h5py or a readable results.h5."""
+    (archdem_results.loading_histories); None without h5py or a readable results.h5."""
     try:
-        import plot_load_displacement as pld
-        return pld.loading_histories(run_dir, GATHER_HISTORIES)
+        import archdem_results
+        return archdem_results.loading_histories(run_dir, GATHER_HISTORIES)
     except (ImportError, OSError, KeyError, ValueError):
         return None
 
