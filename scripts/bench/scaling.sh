@@ -1,5 +1,6 @@
 # Strong scaling of archdem-mpi on one case: steps/s at np = 1 and 2 (or the rank counts given), the
-# parallel efficiency, and the communication share (halo + reductions phase time over the total).
+# parallel efficiency, and the communication share (halo exchanges both ways + reductions phase time
+# over the total, as in `step`).
 # Results must be identical across rank counts: each run is h5diff'ed against the first.
 bench_scaling_usage="scaling CASE.h5 [STEPS] [NP...]"
 bench_scaling_about="strong scaling (default 5000 steps, np 1 2)"
@@ -23,7 +24,7 @@ import json, sys
 s = json.load(open(sys.argv[1]))
 p = s["phase_seconds"]
 total = sum(p.values())
-comm = (p.get("halo-forward", 0) + p.get("reductions", 0)) / total if total > 0 else 0
+comm = (p.get("halo-forward", 0) + p.get("halo-reverse", 0) + p.get("reductions", 0)) / total if total > 0 else 0
 print(s["wall_time_s"], comm)
 PY
 )
