@@ -514,8 +514,8 @@ def secant_stiffness(run_dir, a_mm=1.0, b_mm=5.0, half_mm=0.25, hist=_READ_THEM)
 def energy_columns(summary):
     """The energy budget of a run (summary.json "energy_J_per_m", docs/theory.md "Energy"): the work
     the platen and supports did, the energy the contact model itself created (contact_generated: a
-    conservative model creates none; the session-14 energy pump created 471 J/m), and that over all the
-    work supplied (gravity, loads, supports). None for runs of engines without the budget."""
+    conservative model creates none; a contact law that pumped energy once created 471 J/m), and that
+    over all the work supplied (gravity, loads, supports). None for runs of engines without the budget."""
     e = summary.get("energy_J_per_m") or {}
     if e.get("from_step", -1) != 0:
         return dict(boundary_work_J_per_m=None, contact_generated_J_per_m=None, contact_generated_share=None)

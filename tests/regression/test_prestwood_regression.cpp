@@ -1,8 +1,8 @@
 // Regression: a fast Prestwood variant (tests/regression/prestwood-regression.toml: the default case,
 // single Mohr-Coulomb fill block with h = 0.2 m zones, platen at 2.5 mm/s, stop at 25 mm of travel
 // or a 20 % load drop) is built with archdem-build and run with archdem-mpi on one rank; its
-// summary.json must keep the behaviour measured on feat/valid: the peak load within a stated band of
-// the stored reference, the peak passed, and a four-hinge mechanism with one hinge near the platen
+// summary.json must keep the stored reference behaviour: the peak load within a stated band of the
+// reference, the peak passed, and a four-hinge mechanism with one hinge near the platen
 // (docs/validation.md, "Regression test").
 //
 // This is not a validation against the experiment (coarse mesh, 2.5 x the paper's rate); it keeps
@@ -23,19 +23,17 @@
 
 namespace {
 
-// Reference: measured on main with the nodal mixed zone discretization (the commit that set these
-// values; docs/validation.md section 3), serial, Release build, GCC 12. Earlier references: constant-
-// strain zones with servo damping and twin contacts 290.0 kN at 12.96 mm (1-mm mean 282.7 kN); first
-// reference (Rayleigh-quotient damping, two contacts per matched pair) 302.1 kN at 13.6 mm.
-// Session 3: with the adaptive damping bounded by 2 omega_1 (docs/theory.md, "Damping") 262.7 kN at
-// 14.92 mm, raw 263.8 (before: 264.0 at 14.94, raw 272.0: the raw maximum was a damping excursion).
+// Reference: this test's own run on the current engine (serial, Release build, GCC 12; docs/validation.md
+// section 3). To regenerate, run the test and copy peak_load_kN and displacement_at_peak_mm of
+// BUILD/regression-prestwood/run/summary.json, and the 1-mm-mean peak (smoothed_peak_kN of its
+// histories, which the check prints when it fails).
 constexpr double kReferencePeakKN = 262.7;    // of the load smoothed over 0.0625 mm of travel (raw 263.8)
 constexpr double kReferenceDispAtPeakMM = 14.92;
 constexpr double kTravelMM = 25.0;  // max_displacement of the loading stage
 // The peak of the load averaged over 1 mm of platen travel (histories every 100 steps): the chatter
 // averages out, so this is the robust number; 3 % band (the spike-free top of the curve moves only
 // with the physics).
-constexpr double kReferenceSmoothedPeakKN = 261.9;  // 262.4 before the damping bound
+constexpr double kReferenceSmoothedPeakKN = 261.9;
 constexpr double kSmoothedTolerance = 0.03;
 // Tolerance on the peak: 5 %. The run is deterministic (bitwise the same on one build for any rank
 // count), so the band only has to absorb round-off differences between compilers and flags, which
@@ -48,7 +46,7 @@ constexpr double kSmoothedTolerance = 0.03;
 constexpr double kPeakTolerance = 0.05;
 constexpr double kDispTolerance = 0.25;
 // Peak passed: over the last millimetre of travel the load is at least this much below the smoothed
-// peak (measured: 237.8 kN, 9 % below; 236.5 before the damping bound).
+// peak (measured: 237.8 kN, 9 % below).
 constexpr double kPostPeakDrop = 0.05;
 constexpr double kPlatenX = 0.75 * 6.550;  // platen centre, m (description: position 0.75 of the span)
 constexpr double kNearPlaten = 0.75;       // m: within 0.75 m (about 1/9 of the span) of the platen centre
@@ -245,7 +243,7 @@ TEST(Prestwood, CoarseCollapseLoadAndMechanism) {
 }
 
 
-// Density scaling (issue 6): the same coarse case with every gridpoint's inertial mass raised so that
+// Density scaling: the same coarse case with every gridpoint's inertial mass raised so that
 // the step is 3.0e-5 s (the real-mass step of this mesh is 1.65e-5 s: most masses scaled by up to
 // 3.3x, far more than the Voronoi cases need) must give the same smoothed peak load within 2 %:
 // at 2.5 mm/s the inertial forces of the scaled masses (m' a, with the platen's accelerations only at
@@ -272,34 +270,14 @@ TEST(Prestwood, DensityScalingKeepsTheCoarsePeakLoad) {
 
 // A Voronoi fill (tests/regression/prestwood-voronoi-regression.toml: the bridge with elastic Voronoi
 // cells of 50 cm, model 3, zones 0.2 m, platen at 2.5 mm/s, stop at 25 mm or a 20 % load drop), one
-// rank, about 690 000 steps (90 s here). It guards the cell-joint contacts and, above all, that the load
-// curve of a Voronoi fill carries no impulses: until the lone-corner fix (session 3, docs/theory-
-// contacts.md section 3) corners that were apart at a detection sank into the faces with no force and
-// met the whole overlap in one step, which put spikes on the load (on this case a largest sample 1.18x
-// the 1-mm-mean peak; on the 30 cm cells at 1 mm/s 2990 kN against a 240 kN curve).
-// Former reference: this file's own run (serial, Release, GCC 12) on the session-8 engine, whose contact
-// reactions act on the line of action (no corner-corner couple, docs/theory-contacts.md section 2),
-// to 30 mm of travel: smoothed peak 272.1 kN at 18.6 mm, 1-mm-mean peak 271.9 kN, largest load sample
-// past 0.1 mm of travel 276.6 kN (1.02x), last millimetre 238.4 kN (-12 %), hinges at the end
-// 6 e, 19 i, 28 e, 38 i. The session-5 to -7 engines (reaction of a corner-corner contact at B's
-// corner, a couple fn s) gave 272.3-272.9 kN at 19.7-20.2 mm, and run to 30 mm and beyond a post-peak
-// sample of 306 kN at 28.3 mm (1.13x). The session-3 reference, 247.0 kN at 12.6 mm, came from
-// corners measured from their points, whose gap jumped by up to 0.6 d where a corner passed from B's
-// flat part to B's rounded corner (docs/validation.md section 5); with only 25 cells of 50 cm the
-// fill of this variant is the most sensitive to the corner geometry.
-// Session 14 engine (twin pairs and the length cover no longer follow the vibration of a deeply closed
-// joint, docs/theory-contacts.md sections 3 and 6), the reference of both Voronoi tests: smoothed
-// peak 266.1 kN at 15.5 mm, 1-mm-mean peak 265.3 kN (-2.4 % on the session-8 engine's 271.9 kN),
-// largest sample past 0.1 mm 286.3 kN (1.08x), hinges at the end 6 e, 19 i, 28 e, 38 i, 804 900 steps.
-// Its joints (kn = 20 MPa / 0.5 m) close by up to 1.9 d: until session 14 a joint closed by more
-// than d counted its length twice, which held its overlap under 1 d and made the fill stiffer.
-// That reference's contacts created 16 % of the work supplied (+208 J/m, the session-15 energy
-// budget): lengths that switched at re-detections and contacts born overlapping. Session 16 engine
-// (lengths continuous in the geometry, contacts born overlapping force-free, Hilbert-ordered cells;
-// docs/theory-contacts.md sections 3 and 6), the reference now: smoothed peak 278.4 kN at 16.4 mm,
-// 1-mm-mean peak 277.0 kN (+4.4 % on session 14, +1.9 % on the session-8 engine), largest sample past
-// 0.1 mm 282.2 kN (1.02x), no ratio event, hinges at the end 6 e, 19 i, 28 e, 38 i, 806 570 steps,
-// deepest overlap 2.70 d, contacts' own energy -2.8 % of the work supplied.
+// rank, about 810 000 steps. It guards the cell-joint contacts and, above all, that the load curve of
+// a Voronoi fill carries no impulses: a corner that sinks into a face with no force and meets the whole
+// overlap in one step puts a spike on the load (docs/theory-contacts.md section 3). With only 25 cells
+// the fill of this variant is the most sensitive to the corner geometry.
+// Reference: this test's own run (serial, Release, GCC 12): smoothed peak 278.4 kN at 16.4 mm, 1-mm-mean
+// peak 277.0 kN, largest sample past 0.1 mm 282.2 kN (1.02x), hinges at the end 6 e, 19 i, 28 e, 38 i.
+// To regenerate, copy peak_load_kN of BUILD/regression-prestwood-voronoi/run/summary.json and the
+// 1-mm-mean peak (smoothed_peak_kN of its histories).
 constexpr double kVoronoiReferencePeakKN = 278.4;
 constexpr double kVoronoiReferenceMeanPeakKN = 277.0;
 
@@ -317,15 +295,15 @@ TEST(Prestwood, VoronoiFillCollapseWithoutImpulses) {
   const double mean_peak = smoothed_peak_kN(load, uy, first, 1e-3);
   EXPECT_NEAR(mean_peak, kVoronoiReferenceMeanPeakKN, 0.03 * kVoronoiReferenceMeanPeakKN);
   // No impulses: past the first 0.1 mm of travel (the start-up transient of the prescribed velocity),
-  // no load sample above 1.15x the 1-mm-mean peak (measured 1.02; 1.18 with the lone-corner defect, 1.27
-  // with arc-measured corners whose lengths jumped at re-detections, 1.13 with the corner-corner couple).
+  // no load sample above 1.15x the 1-mm-mean peak (measured 1.02; the contact defects this guards against
+  // gave 1.13-1.27: force-free lone corners, corner lengths that jumped at re-detections, a corner couple).
   const double largest = largest_load_past_kN(load, uy, first, 1e-4);
   EXPECT_LE(largest, 1.15 * mean_peak) << "a load impulse of " << largest << " kN on a " << mean_peak << " kN curve";
   // The contact model creates no energy of its own (docs/theory.md, "Energy"): measured -2.8 % of the
   // work supplied. Negative is the work that contacts closing within one step miss by the trapezoidal
   // rule, more at deeper overlaps (-1.1 % in the block case at 0.04 d, here 2.7 d): down to -5 %.
-  // Positive is the contact model creating energy: +16 % on this case before session 16, 12-240 % on
-  // the elastic Voronoi cases of docs/validation-history.md section 4.0l; 2 % is the block case's band.
+  // Positive is the contact model creating energy: contact defects gave +16 % on this case and 12-240 %
+  // on the elastic Voronoi cases of docs/validation-history.md section 4.0l; 2 % is the block case's band.
   const double share = contact_energy_share(json);
   EXPECT_LT(share, 0.02) << "the contacts created " << 100 * share << " % of the work supplied";
   EXPECT_GT(share, -0.05) << "the contacts lost " << -100 * share << " % of the work supplied";
@@ -343,10 +321,9 @@ TEST(Prestwood, VoronoiFillCollapseWithoutImpulses) {
   EXPECT_TRUE(near) << "no hinge within " << kNearPlaten << " m of the platen: " << list;
 }
 
-// Density scaling on the Voronoi fill (issue 6's lever for the Voronoi cases, docs/performance.md
-// "Session 11"): the variant above with its inertial masses scaled to a 27 us step (its real-mass step
+// Density scaling on the Voronoi fill (docs/theory.md, "Density scaling"): the variant above with its inertial masses scaled to a 27 us step (its real-mass step
 // is 15.2 us, so most of its gridpoints are scaled, by up to 3.2x) must keep the 1-mm-mean peak of the
-// real-mass run within 2 % (issue 6's band; measured 268.7 kN, -1.2 % on the reference, 458 970 steps)
+// real-mass run within 2 % (the accuracy required of density scaling; measured 274.6 kN, -0.9 %)
 // and carry no impulse (measured 1.03x): heavier masses carry more kinetic energy out of the fill's
 // sudden rearrangements. At 36 us the peak still holds (+0.5 %) but the post-peak rearrangement at
 // 28.8 mm threw a sample of 411 kN (1.50x the 1-mm-mean peak; one run), which is why the evidence
@@ -364,8 +341,7 @@ TEST(Prestwood, VoronoiFillDensityScaledTo27usKeepsThePeakWithoutImpulses) {
   const std::vector<double>&load = r.load, &uy = r.uy;
   const std::size_t first = r.first;
   const double mean_peak = smoothed_peak_kN(load, uy, first, 1e-3);
-  // The real-mass run's 1-mm-mean peak (test above); session 16: 274.6 kN, -0.9 % on it, 460 190 steps
-  // (session 14: 263.5 kN, -0.7 %; session-8 engine: 268.7 kN, -1.2 %).
+  // The real-mass run's 1-mm-mean peak (test above).
   EXPECT_NEAR(mean_peak, kVoronoiReferenceMeanPeakKN, 0.02 * kVoronoiReferenceMeanPeakKN);
   const double largest = largest_load_past_kN(load, uy, first, 1e-4);
   EXPECT_LE(largest, 1.15 * mean_peak) << "a load impulse of " << largest << " kN on a " << mean_peak << " kN curve";

@@ -199,14 +199,14 @@ interrupt)
   h5diff "$work/ref/results.h5" "$work/sig/results.h5" /fields/0_gravity /fields/0_gravity || fail "(b) fields differ"
   # (c) Interrupted in the loading stage (gravity ends at step 4890): the summary's peak (the smoothed
   # load's filter state and the raw maximum are in the checkpoint) equals the uninterrupted run's.
-  # Before session 4 the restart reset the filter, and its first raw sample became the "peak"
-  # (21.7 against 13.5 kN here).
+  # A restart that reset the filter would make its first raw sample the "peak" (21.7 against 13.5 kN
+  # here).
   rm -rf "$work/refl" "$work/intl"
   run 1 "$mpi" "$case_file" -o "$work/refl" --max-steps 12000 --checkpoint-every 0 > /dev/null || fail "loading reference"
   run 2 "$mpi" "$case_file" -o "$work/intl" --max-steps 12000 --stop-after-steps 9000 > /dev/null 2>&1
   [[ $? == 5 ]] || fail "loading-stage interruption: expected exit 5"
-  # The interrupted run reports the peak reached so far (session 6; before, only a failed run did),
-  # which can only be below or at the uninterrupted run's.
+  # The interrupted run reports the peak reached so far (as a failed run does), which can only be
+  # below or at the uninterrupted run's.
   "$py" - "$work/refl/summary.json" "$work/intl/summary.json" <<'PY' || fail "(c) interrupted run's summary lacks the peak so far"
 import json, sys
 a, b = (json.load(open(f)) for f in sys.argv[1:3])
@@ -311,8 +311,8 @@ assert all(rows[k]["state"] == "done" for k in rows), [rows[k]["state"] for k in
 assert rows["a"]["peak_load_kN"] == rows["b"]["peak_load_kN"] != "", (rows["a"]["peak_load_kN"], rows["b"]["peak_load_kN"])
 assert rows["c"]["peak_load_kN"] not in ("", rows["a"]["peak_load_kN"]), rows["c"]["peak_load_kN"]
 # The energy columns (summary.json "energy_J_per_m"): the platen did work, and the contact model
-# created under 1 % of all the work supplied (the default case: about 1e-4 of it; the session-14
-# energy pump of the elastic Voronoi fills made contacts the largest source).
+# created under 1 % of all the work supplied (the default case: about 1e-4 of it; a contact law that
+# pumps energy, as one did in the elastic Voronoi fills, makes contacts the largest source).
 assert float(rows["a"]["boundary_work_J_per_m"]) > 0, rows["a"]["boundary_work_J_per_m"]
 assert abs(float(rows["a"]["contact_generated_share"])) < 0.01, rows["a"]["contact_generated_share"]
 PY

@@ -1,4 +1,4 @@
-// Fields at chosen loads (`field_loads`, issue 5): the crossing decision of archdem-mpi's progress hook,
+// Fields at chosen loads (`field_loads`): the crossing decision of archdem-mpi's progress hook,
 // the group names, and one run of archdem-mpi on a small loading case (the stacked-block model of the
 // MPI tests, about 3000 steps of a few dozen zones: well under a second on one rank).
 #include <gtest/gtest.h>

@@ -71,7 +71,8 @@ TEST(Verification, DensityScalingKeepsQuasiStaticEquilibrium) {
   EXPECT_NEAR(scaled.dt, 2.0 * real.dt, 1e-9 * real.dt);
   ASSERT_LT(real.uy, 0.0);
   // A static equilibrium does not depend on the masses used to reach it; both runs stop at a ratio of
-  // 1e-7, which bounds the residual error of the displacement far below the 2% allowed (issue 6).
+  // 1e-7, which bounds the residual error of the displacement far below the 2% allowed (the accuracy
+  // required of density scaling: docs/theory.md, "Density scaling").
   EXPECT_NEAR(scaled.uy, real.uy, 0.02 * std::abs(real.uy))
       << "real " << real.uy << " m (" << real.steps << " steps), scaled " << scaled.uy << " m (" << scaled.steps
       << " steps)";
