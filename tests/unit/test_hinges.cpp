@@ -2,7 +2,8 @@
 // verification 8 (16 voussoirs, semicircle R = 2 m, t = 0.4 m, on two springing blocks) with joints
 // opened by rigid rotations of the blocks on one side about a point near one face of the joint. The
 // rotated part moves as a rigid body, so only the chosen joints change: each must come out as a hinge
-// with its joint index, the face it pivots about and the pivot's x; the untouched arch has none.
+// with its joint index, the face it pivots about and the pivot's x, unless it opens less than the
+// threshold.
 #include <gtest/gtest.h>
 
 #include <algorithm>
@@ -82,12 +83,6 @@ TEST(Hinges, RingJointsInOrderAlongTheRing) {
   }
   EXPECT_EQ(joints.back().block_lo, kVoussoirs - 1);     // springing under voussoir 15
   EXPECT_EQ(joints.back().block_hi, kVoussoirs + 1);
-}
-
-TEST(Hinges, UntouchedArchHasNone) {
-  Model m = arch();
-  settle_contacts(m);
-  EXPECT_TRUE(find_hinges(m).empty());
 }
 
 struct OneJoint {
@@ -177,6 +172,46 @@ void open_joint_now(Model& m, int j, double r, double theta) {
   }
 }
 
+// Three joints open by `opening` at alternating faces (2 and 13 at the intrados, 8 at the extrados),
+// except joint 8 by `opening_8`; rotations about pivots kDelta inside the closed face.
+Model arch_with_openings(double opening, double opening_8) {
+  Model m = arch();
+  auto theta = [](double w) { return w / (kT - kDelta); };  // opening 2 sin(theta/2)(t - delta), 1e-7 less
+  open_joint_now(m, 2, kRe - kDelta, -theta(opening));
+  open_joint_now(m, 8, kRi + kDelta, theta(opening_8));
+  open_joint_now(m, 13, kRe - kDelta, -theta(opening));
+  settle_contacts(m);
+  return m;
+}
+
+TEST(Hinges, OnlyOpeningsAboveTheThresholdAreHinges) {
+  // The default min_opening is 0.1 mm. Openings of 0.09 mm: each joint is open over more than half
+  // its length (a hinge by its shape, as the lowered threshold shows) but opens less than the
+  // threshold, so the arch has none. Opening joint 8 to 0.11 mm gives exactly that hinge. The
+  // openings are exact to 1e-12 m for the rigid rotations (IndexFaceAndPosition), so 10 % either side
+  // of the threshold is decided by the threshold alone.
+  constexpr double kMinOpening = 1e-4;  // find_hinges' default
+  Model untouched = arch();
+  settle_contacts(untouched);
+  EXPECT_TRUE(find_hinges(untouched).empty());
+
+  const Model below = arch_with_openings(0.9 * kMinOpening, 0.9 * kMinOpening);
+  EXPECT_TRUE(find_hinges(below).empty());
+  const auto by_shape = find_hinges(below, 0.5, 0.5 * kMinOpening);
+  ASSERT_EQ(by_shape.size(), 3u);
+  EXPECT_EQ(by_shape[0].joint, 2);
+  EXPECT_EQ(by_shape[1].joint, 8);
+  EXPECT_EQ(by_shape[2].joint, 13);
+
+  const Model one_above = arch_with_openings(0.9 * kMinOpening, 1.1 * kMinOpening);
+  const auto hinges = find_hinges(one_above);
+  ASSERT_EQ(hinges.size(), 1u);
+  EXPECT_EQ(hinges[0].joint, 8);
+  EXPECT_EQ(hinges[0].face, "intrados");
+  const double theta_8 = 1.1 * kMinOpening / (kT - kDelta);
+  EXPECT_NEAR(hinges[0].opening, 2 * std::sin(0.5 * theta_8) * (kT - kDelta), 1e-12);
+}
+
 TEST(Hinges, SameFaceJointsCloseTogetherAreOneHinge) {
   // Joints 5 and 7 both open at the intrados (1 mm and 1.5 mm), with no hinge about the other face
   // between them: one hinge spread over three joints, reported at the joint opening most (7). With
@@ -262,8 +297,8 @@ void filter_contacts(Model& m, Keep keep) {
 }
 
 TEST(Hinges, WideOpenJointWithoutOpenSideContactsIsAHinge) {
-  // Issue 5: once a joint opens by more than the detection distance, re-detection deletes the
-  // contacts of its open side; the joint's remaining contacts are all closed. The hinge must still be
+  // Once a joint opens by more than the detection distance, re-detection deletes the contacts of its
+  // open side; the joint's remaining contacts are all closed. The hinge must still be
   // found, from the separation of the joint's matched face gridpoints.
   Model m = arch();
   double px, py;
