@@ -9,6 +9,8 @@
 #include <algorithm>
 #include <cmath>
 #include <numeric>
+#include <ostream>
+#include <string>
 
 #include "archdem/contact_detection.hpp"
 #include "archdem/hinges.hpp"
@@ -89,6 +91,11 @@ struct OneJoint {
   int joint;
   bool open_at_intrados;
 };
+// Printed (and so named in ctest) by value: gtest's default prints the struct's bytes, padding
+// included, which change from build to build.
+void PrintTo(const OneJoint& j, std::ostream* os) {
+  *os << "joint " << j.joint << (j.open_at_intrados ? " open at the intrados" : " open at the extrados");
+}
 class HingeAtJoint : public ::testing::TestWithParam<OneJoint> {};
 
 TEST_P(HingeAtJoint, IndexFaceAndPosition) {
@@ -114,9 +121,14 @@ TEST_P(HingeAtJoint, IndexFaceAndPosition) {
   EXPECT_GE(h.open_fraction, 0.5);
 }
 
+static std::string one_joint_name(const ::testing::TestParamInfo<OneJoint>& info) {
+  const char* open = info.param.open_at_intrados ? "_open_intrados" : "_open_extrados";
+  return "joint" + std::to_string(info.param.joint) + open;
+}
 INSTANTIATE_TEST_SUITE_P(Joints, HingeAtJoint,
                          ::testing::Values(OneJoint{0, false}, OneJoint{0, true}, OneJoint{5, true},
-                                           OneJoint{5, false}, OneJoint{11, true}, OneJoint{16, false}));
+                                           OneJoint{5, false}, OneJoint{11, true}, OneJoint{16, false}),
+                         one_joint_name);
 
 TEST(Hinges, TwoHingesInRingOrder) {
   // Joint 3 opens at the intrados, joint 12 at the extrados: the sequence of a hinged arch.
