@@ -27,13 +27,13 @@ namespace {
 // section 3). To regenerate, run the test and copy peak_load_kN and displacement_at_peak_mm of
 // BUILD/regression-prestwood/run/summary.json, and the 1-mm-mean peak (smoothed_peak_kN of its
 // histories, which the check prints when it fails).
-constexpr double kReferencePeakKN = 262.7;    // of the load smoothed over 0.0625 mm of travel (raw 263.8)
-constexpr double kReferenceDispAtPeakMM = 14.92;
+constexpr double kReferencePeakKN = 262.5;    // of the load smoothed over 0.0625 mm of travel (raw 263.4)
+constexpr double kReferenceDispAtPeakMM = 15.05;
 constexpr double kTravelMM = 25.0;  // max_displacement of the loading stage
 // The peak of the load averaged over 1 mm of platen travel (histories every 100 steps): the chatter
 // averages out, so this is the robust number; 3 % band (the spike-free top of the curve moves only
 // with the physics).
-constexpr double kReferenceSmoothedPeakKN = 261.9;
+constexpr double kReferenceSmoothedPeakKN = 261.8;
 constexpr double kSmoothedTolerance = 0.03;
 // Tolerance on the peak: 5 %. The run is deterministic (bitwise the same on one build for any rank
 // count), so the band only has to absorb round-off differences between compilers and flags, which
@@ -46,7 +46,7 @@ constexpr double kSmoothedTolerance = 0.03;
 constexpr double kPeakTolerance = 0.05;
 constexpr double kDispTolerance = 0.25;
 // Peak passed: over the last millimetre of travel the load is at least this much below the smoothed
-// peak (measured: 237.8 kN, 9 % below).
+// peak (measured: 242.2 kN, 7.5 % below).
 constexpr double kPostPeakDrop = 0.05;
 constexpr double kPlatenX = 0.75 * 6.550;  // platen centre, m (description: position 0.75 of the span)
 constexpr double kNearPlaten = 0.75;       // m: within 0.75 m (about 1/9 of the span) of the platen centre
@@ -214,8 +214,8 @@ TEST(Prestwood, CoarseCollapseLoadAndMechanism) {
   // a quarter of d would mean a joint sinking 0.55 mm, 7x that, which only a broken contact law gives.
   EXPECT_LT(json_number(json, "max_overlap_over_rounding"), 0.25);
   // The energy budget (docs/theory.md, "Energy"): the contact model creates no energy of its own. Its
-  // budget (spring energy + slip + release - work absorbed) is slightly negative, -12.0 J/m of 1377 J/m
-  // supplied (-0.9 %): contacts that close within one step miss part of their spring's work by the
+  // budget (spring energy + slip + release - work absorbed) is slightly negative, -15.4 J/m of 1381 J/m
+  // supplied (-1.1 %): contacts that close within one step miss part of their spring's work by the
   // trapezoidal rule. 2 % either way: the contact defects the budget has found create 12-240 % (the
   // elastic Voronoi cases of docs/validation-history.md sections 4.0k-4.0l).
   EXPECT_NEAR(contact_energy_share(json), 0.0, 0.02);
@@ -226,7 +226,7 @@ TEST(Prestwood, CoarseCollapseLoadAndMechanism) {
 
   // The mechanism: at the end of the travel four hinges alternating between the faces (measured:
   // 5 e, 18 i, 28 e, 38 i; hinges from the joint geometry, docs/validation.md section 2); at the peak
-  // (14.9 mm) the first three of them, the right-springing hinge opening after the peak on this coarse
+  // (15.1 mm) the first three of them, the right-springing hinge opening after the peak on this coarse
   // mesh (at h = 0.1 m all four are open at the peak); one hinge under or next to the platen at the peak.
   for (const char* key : {"hinges_at_peak", "hinges"}) {
     const auto mech = json_hinges(json, key);
@@ -265,7 +265,7 @@ TEST(Prestwood, DensityScalingKeepsTheCoarsePeakLoad) {
   // within 3 % of this build's own real-mass run).
   EXPECT_NEAR(smoothed_peak_kN(load, uy, first, 1e-3), kReferenceSmoothedPeakKN, 0.02 * kReferenceSmoothedPeakKN);
   const double steps = json_number(json, "steps");
-  EXPECT_LT(steps, 0.7 * 613310) << "scaling to 1.8x the real step must save steps";
+  EXPECT_LT(steps, 0.7 * 611950) << "scaling to 1.8x the real step must save steps";
 }
 
 // A Voronoi fill (tests/regression/prestwood-voronoi-regression.toml: the bridge with elastic Voronoi
@@ -274,12 +274,13 @@ TEST(Prestwood, DensityScalingKeepsTheCoarsePeakLoad) {
 // a Voronoi fill carries no impulses: a corner that sinks into a face with no force and meets the whole
 // overlap in one step puts a spike on the load (docs/theory-contacts.md section 3). With only 25 cells
 // the fill of this variant is the most sensitive to the corner geometry.
-// Reference: this test's own run (serial, Release, GCC 12): smoothed peak 278.4 kN at 16.4 mm, 1-mm-mean
-// peak 277.0 kN, largest sample past 0.1 mm 282.2 kN (1.02x), hinges at the end 6 e, 19 i, 28 e, 38 i.
+// Reference: this test's own run on the current engine (serial, Release, GCC 12): smoothed peak
+// 278.6 kN at 16.4 mm, 1-mm-mean peak 277.2 kN, largest sample past 0.1 mm 282.1 kN (1.02x), hinges
+// at the end 6 e, 19 i, 28 e, 38 i, 812 140 steps.
 // To regenerate, copy peak_load_kN of BUILD/regression-prestwood-voronoi/run/summary.json and the
 // 1-mm-mean peak (smoothed_peak_kN of its histories).
-constexpr double kVoronoiReferencePeakKN = 278.4;
-constexpr double kVoronoiReferenceMeanPeakKN = 277.0;
+constexpr double kVoronoiReferencePeakKN = 278.6;
+constexpr double kVoronoiReferenceMeanPeakKN = 277.2;
 
 TEST(Prestwood, VoronoiFillCollapseWithoutImpulses) {
   const std::filesystem::path dir = fresh_run_dir("regression-prestwood-voronoi");
@@ -299,7 +300,7 @@ TEST(Prestwood, VoronoiFillCollapseWithoutImpulses) {
   // gave 1.13-1.27: force-free lone corners, corner lengths that jumped at re-detections, a corner couple).
   const double largest = largest_load_past_kN(load, uy, first, 1e-4);
   EXPECT_LE(largest, 1.15 * mean_peak) << "a load impulse of " << largest << " kN on a " << mean_peak << " kN curve";
-  // The contact model creates no energy of its own (docs/theory.md, "Energy"): measured -2.8 % of the
+  // The contact model creates no energy of its own (docs/theory.md, "Energy"): measured -2.9 % of the
   // work supplied. Negative is the work that contacts closing within one step miss by the trapezoidal
   // rule, more at deeper overlaps (-1.1 % in the block case at 0.04 d, here 2.7 d): down to -5 %.
   // Positive is the contact model creating energy: contact defects gave +16 % on this case and 12-240 %
@@ -307,7 +308,7 @@ TEST(Prestwood, VoronoiFillCollapseWithoutImpulses) {
   const double share = contact_energy_share(json);
   EXPECT_LT(share, 0.02) << "the contacts created " << 100 * share << " % of the work supplied";
   EXPECT_GT(share, -0.05) << "the contacts lost " << -100 * share << " % of the work supplied";
-  // Peak passed: the last millimetre at least 5 % below the smoothed peak (measured 238.4 kN, -12 %).
+  // Peak passed: the last millimetre at least 5 % below the smoothed peak (measured 252.5 kN, -9 %).
   EXPECT_LT(mean_over_last_mm_kN(load, uy, first), 0.95 * json_number(json, "peak_load_kN"))
       << "the load has not fallen after the peak";
   // Four hinges alternating at the end, one of them under or next to the platen.
@@ -323,8 +324,8 @@ TEST(Prestwood, VoronoiFillCollapseWithoutImpulses) {
 
 // Density scaling on the Voronoi fill (docs/theory.md, "Density scaling"): the variant above with its inertial masses scaled to a 27 us step (its real-mass step
 // is 15.2 us, so most of its gridpoints are scaled, by up to 3.2x) must keep the 1-mm-mean peak of the
-// real-mass run within 2 % (the accuracy required of density scaling; measured 274.6 kN, -0.9 %)
-// and carry no impulse (measured 1.03x): heavier masses carry more kinetic energy out of the fill's
+// real-mass run within 2 % (the accuracy required of density scaling; measured 274.6 kN, -0.9 %, 460 190 steps)
+// and carry no impulse (measured 1.01x): heavier masses carry more kinetic energy out of the fill's
 // sudden rearrangements. At 36 us the peak still holds (+0.5 %) but the post-peak rearrangement at
 // 28.8 mm threw a sample of 411 kN (1.50x the 1-mm-mean peak; one run), which is why the evidence
 // supports 27 us for the Voronoi cases and not more.
@@ -345,5 +346,5 @@ TEST(Prestwood, VoronoiFillDensityScaledTo27usKeepsThePeakWithoutImpulses) {
   EXPECT_NEAR(mean_peak, kVoronoiReferenceMeanPeakKN, 0.02 * kVoronoiReferenceMeanPeakKN);
   const double largest = largest_load_past_kN(load, uy, first, 1e-4);
   EXPECT_LE(largest, 1.15 * mean_peak) << "a load impulse of " << largest << " kN on a " << mean_peak << " kN curve";
-  EXPECT_LT(json_number(r.json, "steps"), 0.7 * 804900) << "scaling to 1.8x the real step must save steps";
+  EXPECT_LT(json_number(r.json, "steps"), 0.7 * 812140) << "scaling to 1.8x the real step must save steps";
 }
