@@ -216,8 +216,8 @@ TEST(Prestwood, CoarseCollapseLoadAndMechanism) {
   // The energy budget (docs/theory.md, "Energy"): the contact model creates no energy of its own. Its
   // budget (spring energy + slip + release - work absorbed) is slightly negative, -15.4 J/m of 1381 J/m
   // supplied (-1.1 %): contacts that close within one step miss part of their spring's work by the
-  // trapezoidal rule. 2 % either way: the contact defects the budget has found create 12-240 % (the
-  // elastic Voronoi cases of docs/validation-history.md sections 4.0k-4.0l).
+  // trapezoidal rule. 2 % either way: the contact defects the budget has found created 12-240 % on
+  // the elastic Voronoi cases (force-free lone corners, corner lengths that jumped at re-detections).
   EXPECT_NEAR(contact_energy_share(json), 0.0, 0.02);
   const double smoothed = smoothed_peak_kN(load, uy, first, 1e-3);
   EXPECT_NEAR(smoothed, kReferenceSmoothedPeakKN, kSmoothedTolerance * kReferenceSmoothedPeakKN);
@@ -304,7 +304,7 @@ TEST(Prestwood, VoronoiFillCollapseWithoutImpulses) {
   // work supplied. Negative is the work that contacts closing within one step miss by the trapezoidal
   // rule, more at deeper overlaps (-1.1 % in the block case at 0.04 d, here 2.7 d): down to -5 %.
   // Positive is the contact model creating energy: contact defects gave +16 % on this case and 12-240 %
-  // on the elastic Voronoi cases of docs/validation-history.md section 4.0l; 2 % is the block case's band.
+  // on the elastic Voronoi cases; 2 % is the block case's band.
   const double share = contact_energy_share(json);
   EXPECT_LT(share, 0.02) << "the contacts created " << 100 * share << " % of the work supplied";
   EXPECT_GT(share, -0.05) << "the contacts lost " << -100 * share << " % of the work supplied";
