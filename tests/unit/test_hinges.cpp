@@ -2,12 +2,15 @@
 // verification 8 (16 voussoirs, semicircle R = 2 m, t = 0.4 m, on two springing blocks) with joints
 // opened by rigid rotations of the blocks on one side about a point near one face of the joint. The
 // rotated part moves as a rigid body, so only the chosen joints change: each must come out as a hinge
-// with its joint index, the face it pivots about and the pivot's x; the untouched arch has none.
+// with its joint index, the face it pivots about and the pivot's x, unless it opens less than the
+// threshold.
 #include <gtest/gtest.h>
 
 #include <algorithm>
 #include <cmath>
 #include <numeric>
+#include <ostream>
+#include <string>
 
 #include "archdem/contact_detection.hpp"
 #include "archdem/hinges.hpp"
@@ -84,16 +87,15 @@ TEST(Hinges, RingJointsInOrderAlongTheRing) {
   EXPECT_EQ(joints.back().block_hi, kVoussoirs + 1);
 }
 
-TEST(Hinges, UntouchedArchHasNone) {
-  Model m = arch();
-  settle_contacts(m);
-  EXPECT_TRUE(find_hinges(m).empty());
-}
-
 struct OneJoint {
   int joint;
   bool open_at_intrados;
 };
+// Printed (and so named in ctest) by value: gtest's default prints the struct's bytes, padding
+// included, which change from build to build.
+void PrintTo(const OneJoint& j, std::ostream* os) {
+  *os << "joint " << j.joint << (j.open_at_intrados ? " open at the intrados" : " open at the extrados");
+}
 class HingeAtJoint : public ::testing::TestWithParam<OneJoint> {};
 
 TEST_P(HingeAtJoint, IndexFaceAndPosition) {
@@ -119,9 +121,14 @@ TEST_P(HingeAtJoint, IndexFaceAndPosition) {
   EXPECT_GE(h.open_fraction, 0.5);
 }
 
+static std::string one_joint_name(const ::testing::TestParamInfo<OneJoint>& info) {
+  const char* open = info.param.open_at_intrados ? "_open_intrados" : "_open_extrados";
+  return "joint" + std::to_string(info.param.joint) + open;
+}
 INSTANTIATE_TEST_SUITE_P(Joints, HingeAtJoint,
                          ::testing::Values(OneJoint{0, false}, OneJoint{0, true}, OneJoint{5, true},
-                                           OneJoint{5, false}, OneJoint{11, true}, OneJoint{16, false}));
+                                           OneJoint{5, false}, OneJoint{11, true}, OneJoint{16, false}),
+                         one_joint_name);
 
 TEST(Hinges, TwoHingesInRingOrder) {
   // Joint 3 opens at the intrados, joint 12 at the extrados: the sequence of a hinged arch.
@@ -175,6 +182,46 @@ void open_joint_now(Model& m, int j, double r, double theta) {
     m.gp.x[i] = px + std::cos(theta) * dx - std::sin(theta) * dy;
     m.gp.y[i] = py + std::sin(theta) * dx + std::cos(theta) * dy;
   }
+}
+
+// Three joints open by `opening` at alternating faces (2 and 13 at the intrados, 8 at the extrados),
+// except joint 8 by `opening_8`; rotations about pivots kDelta inside the closed face.
+Model arch_with_openings(double opening, double opening_8) {
+  Model m = arch();
+  auto theta = [](double w) { return w / (kT - kDelta); };  // opening 2 sin(theta/2)(t - delta), 1e-7 less
+  open_joint_now(m, 2, kRe - kDelta, -theta(opening));
+  open_joint_now(m, 8, kRi + kDelta, theta(opening_8));
+  open_joint_now(m, 13, kRe - kDelta, -theta(opening));
+  settle_contacts(m);
+  return m;
+}
+
+TEST(Hinges, OnlyOpeningsAboveTheThresholdAreHinges) {
+  // The default min_opening is 0.1 mm. Openings of 0.09 mm: each joint is open over more than half
+  // its length (a hinge by its shape, as the lowered threshold shows) but opens less than the
+  // threshold, so the arch has none. Opening joint 8 to 0.11 mm gives exactly that hinge. The
+  // openings are exact to 1e-12 m for the rigid rotations (IndexFaceAndPosition), so 10 % either side
+  // of the threshold is decided by the threshold alone.
+  constexpr double kMinOpening = 1e-4;  // find_hinges' default
+  Model untouched = arch();
+  settle_contacts(untouched);
+  EXPECT_TRUE(find_hinges(untouched).empty());
+
+  const Model below = arch_with_openings(0.9 * kMinOpening, 0.9 * kMinOpening);
+  EXPECT_TRUE(find_hinges(below).empty());
+  const auto by_shape = find_hinges(below, 0.5, 0.5 * kMinOpening);
+  ASSERT_EQ(by_shape.size(), 3u);
+  EXPECT_EQ(by_shape[0].joint, 2);
+  EXPECT_EQ(by_shape[1].joint, 8);
+  EXPECT_EQ(by_shape[2].joint, 13);
+
+  const Model one_above = arch_with_openings(0.9 * kMinOpening, 1.1 * kMinOpening);
+  const auto hinges = find_hinges(one_above);
+  ASSERT_EQ(hinges.size(), 1u);
+  EXPECT_EQ(hinges[0].joint, 8);
+  EXPECT_EQ(hinges[0].face, "intrados");
+  const double theta_8 = 1.1 * kMinOpening / (kT - kDelta);
+  EXPECT_NEAR(hinges[0].opening, 2 * std::sin(0.5 * theta_8) * (kT - kDelta), 1e-12);
 }
 
 TEST(Hinges, SameFaceJointsCloseTogetherAreOneHinge) {
@@ -262,8 +309,8 @@ void filter_contacts(Model& m, Keep keep) {
 }
 
 TEST(Hinges, WideOpenJointWithoutOpenSideContactsIsAHinge) {
-  // Issue 5: once a joint opens by more than the detection distance, re-detection deletes the
-  // contacts of its open side; the joint's remaining contacts are all closed. The hinge must still be
+  // Once a joint opens by more than the detection distance, re-detection deletes the contacts of its
+  // open side; the joint's remaining contacts are all closed. The hinge must still be
   // found, from the separation of the joint's matched face gridpoints.
   Model m = arch();
   double px, py;
