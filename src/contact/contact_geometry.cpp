@@ -177,7 +177,7 @@ struct EdgeDir {
     // calls: this runs for every contact every step.
     const double t0x = -n0y, t0y = n0x;
     const double sin_t = t0x * t1y - t0y * t1x, cos_t = t0x * t1x + t0y * t1y;
-    if (sin_t > 0 && cos_t < kCosFlatTurn) {
+    if (sharp_turn(sin_t, cos_t) > 0) {
       rounded = true;
       dt = std::min(d, 0.5 * std::min(l0, l1));
       // r = d' tan(alpha/2) with alpha = pi - theta, i.e. d' / tan(theta/2) = d' (1 + cos) / sin.
@@ -244,6 +244,18 @@ Vertex vertex_rounding(const Model& m, Index b, Index k, double d) {
   return v;
 }
 
+bool rounded_at_rest(const Model& m, Index b, Index k) {
+  const Index off = m.blocks.ring_offset[b], n = m.blocks.ring_offset[b + 1] - off;
+  const Index* ring = m.blocks.ring_gp.data() + off;
+  k = wrap(k, n);
+  const Index g = ring[k], g0 = ring[k == 0 ? n - 1 : k - 1], g1 = ring[k + 1 == n ? 0 : k + 1];
+  const double* X = m.gp.x0.data();
+  const double* Y = m.gp.y0.data();
+  const EdgeDir in = edge_dir(X[g] - X[g0], Y[g] - Y[g0]), out = edge_dir(X[g1] - X[g], Y[g1] - Y[g]);
+  if (!(in.l > 0 && out.l > 0)) return false;
+  return sharp_turn(in.tx * out.ty - in.ty * out.tx, in.tx * out.tx + in.ty * out.ty) > 0;
+}
+
 namespace {
 
 // Flat part of edge k (reduced) between vertices with roundings v0 (start) and v1 (end).
@@ -286,6 +298,158 @@ void consider_edge(const Model& m, Index b, Index k, double px, double py, doubl
 
 namespace {
 
+// B's closest feature to corner P of A, and how it was measured: from A's rounded corner's arc
+// (ra = its radius, or 0 from a tangent point; measured = true) or from P itself. Takes A's rounding
+// va at P and B's search `closest(x, y)`; fills r, default-constructed (an out-parameter: returned
+// by value, the struct cost the per-step update extra moves), with c.kind == Feature::None only when no feature's region
+// holds P. A rounded corner is measured from its arc while B's point nearest the arc lies within 3d
+// of P, so the gap is continuous wherever the corner goes.
+struct CornerMeasure {
+  Closest c;
+  double ra = 0.0;
+  bool measured = false;
+};
+
+template <class ClosestTo>
+[[gnu::always_inline]] inline void measure_corner(const Vertex& va, double px, double py, double d,
+                                                  ClosestTo&& closest, CornerMeasure& r) {
+  if (va.rounded) {
+    // The point of A's circle nearest B is Ca - ra n, n = B's outward normal at B's point nearest Ca.
+    // It lies on A's arc when -n is inside the arc's sector [n0, n1]; else the arc's nearest point is
+    // its end on that side, the tangent point, taken as a point. Both agree on the sector's border, so
+    // the gap stays continuous.
+    double qx = va.cx, qy = va.cy;
+    r.c = closest(qx, qy);
+    if (r.c.kind != Feature::None) {
+      const double wx = -r.c.nx, wy = -r.c.ny;
+      const double c0 = va.n0x * wy - va.n0y * wx;  // n0 x w
+      const double c1 = wx * va.n1y - wy * va.n1x;  // w x n1
+      if (c0 >= -kRegionTol && c1 >= -kRegionTol) {
+        r.ra = va.r;
+      } else {
+        // Tangent point on the incoming edge (P - d' t0, t0 = (-n0y, n0x)) or on the outgoing one.
+        const bool incoming = c0 < c1;
+        qx = incoming ? px + va.dt * va.n0y : px - va.dt * va.n1y;  // t1 = (-n1y, n1x)
+        qy = incoming ? py - va.dt * va.n0x : py + va.dt * va.n1x;
+        r.c = closest(qx, qy);
+      }
+      // B's point nearest the arc, q - gap_q n, must be near the corner: the arc of a nearly flat
+      // vertex has its centre up to 115 d' away, and from there B's nearest feature may be anywhere.
+      // Farther than 3d from P (no part of B within d of the arc, or an overlap deeper than 2d, which is
+      // not a state of the model) the corner is measured as a point.
+      if (r.c.kind != Feature::None) {
+        const double bx = qx - r.c.gap * r.c.nx - px, by = qy - r.c.gap * r.c.ny - py;
+        r.measured = bx * bx + by * by <= 9.0 * d * d;
+      }
+    }
+  }
+  if (!r.measured) {
+    r.ra = 0.0;
+    r.c = closest(px, py);
+  }
+}
+
+// Where B's reaction to a corner on the flat part of B's edge k goes: P's projection on the edge
+// (the normal is the edge's, so the line of action through P meets the edge there). Sets g's e0, e1
+// and xi in [0, 1].
+[[gnu::always_inline]] inline void reaction_on_segment(const Model& m, const Index* ring_b, Index n, Index k,
+                                                       double px, double py, Geometry& g) {
+  g.e0 = ring_b[k];
+  g.e1 = ring_b[k + 1 == n ? 0 : k + 1];
+  const double ex = m.gp.x[g.e1] - m.gp.x[g.e0], ey = m.gp.y[g.e1] - m.gp.y[g.e0];
+  const double l2 = ex * ex + ey * ey;
+  double xi = l2 > 0 ? ((px - m.gp.x[g.e0]) * ex + (py - m.gp.y[g.e0]) * ey) / l2 : 0.0;
+  g.xi = std::clamp(xi, 0.0, 1.0);
+}
+
+// The line of action of a contact near B's vertex V: through P along n, and how far from P its
+// crossing with V's edges may lie (reach) within V's rounding zone (zone).
+struct LineOfAction {
+  double px, py, nx, ny, reach, zone;
+};
+
+// Where a line of action meets one of V's edges: edge gridpoints g0 -> g1, parameter t on the edge,
+// squared distance of that point from P, and whether the crossing is in reach.
+struct Crossing {
+  Index g0 = -1, g1 = -1;
+  double t = 0, dist2 = 0;
+  bool in_reach = false;
+};
+
+// Crossing of `line` with B's edge g0 -> g1, V at t = 0 (V's outgoing edge, v_at_start) or at t = 1 (its
+// incoming one). Not in reach (parallel, off the edge or too far): the point of the edge's zone nearest
+// P, t clamped into the zone next to V.
+[[gnu::always_inline]] inline Crossing crossing(const Model& m, Index g0, Index g1, bool v_at_start,
+                                                const LineOfAction& line) {
+  Crossing r;
+  r.g0 = g0;
+  r.g1 = g1;
+  const double px = line.px, py = line.py;
+  const double x0 = m.gp.x[r.g0], y0 = m.gp.y[r.g0];
+  const double ex = m.gp.x[r.g1] - x0, ey = m.gp.y[r.g1] - y0;
+  const double l2 = ex * ex + ey * ey;
+  if (!(l2 > 0)) {
+    r.t = v_at_start ? 0.0 : 1.0;
+    r.dist2 = std::numeric_limits<double>::infinity();
+    return r;
+  }
+  auto dist2_at = [&](double t) {
+    const double qx = x0 + t * ex - px, qy = y0 + t * ey - py;
+    return qx * qx + qy * qy;
+  };
+  const double l = std::sqrt(l2);
+  const double den = ex * line.ny - ey * line.nx;  // e x n
+  if (std::abs(den) > 1e-6 * l) {
+    // The line P + s n meets the edge's line at t.
+    const double t = ((px - x0) * line.ny - (py - y0) * line.nx) / den;
+    r.t = std::clamp(t, 0.0, 1.0);
+    r.dist2 = dist2_at(r.t);
+    r.in_reach = t >= -1e-9 && t <= 1.0 + 1e-9 && r.dist2 <= line.reach * line.reach * (1.0 + 1e-9);
+  }
+  if (!r.in_reach) {
+    const double dz = std::min(1.0, line.zone / l);
+    const double lo = v_at_start ? 0.0 : 1.0 - dz, hi = v_at_start ? dz : 1.0;
+    r.t = std::clamp(((px - x0) * ex + (py - y0) * ey) / l2, lo, hi);
+    r.dist2 = dist2_at(r.t);
+  }
+  return r;
+}
+
+// Where B's reaction goes for a corner near B's vertex V = vertex k (its arc, or an unrounded vertex),
+// with g's normal and gap set and vb V's rounding. The normal is not the edge's, so the reaction goes
+// where the line of action through P along n crosses one of V's two edges, not to V itself or to P's
+// projection: then the forces on A (at P) and on B are collinear and make no couple. Applied at V, a
+// corner-corner pair whose corners had slid apart by s made a couple fn * s (s up to ~2d): a
+// non-conservative force that can feed a self-excited oscillation of the pair (the 17 000 rad/s corner
+// pairs of the 10 cm case, docs/validation.md section 5). Sets g's e0, e1 and xi in [0, 1].
+[[gnu::always_inline]] inline void reaction_near_vertex(const Model& m, const Index* ring_b, Index n, Index k,
+                                                        const Vertex& vb, double dta, double px, double py,
+                                                        Geometry& g) {
+  const Index kprev = k == 0 ? n - 1 : k - 1;
+  // The line of action meets B's boundary under the contact within its reach of P: |gap| (the
+  // overlap, or the gap) plus the rounding zone of V (d' of the arc, d for an unrounded vertex) plus,
+  // when the gap is measured from A's arc, A's own tangent distance d'_A (dta; no point of that arc is
+  // farther than d'_A from P; without it the crossing of a sharp corner at a vertex of B with short
+  // edges, d'_B < d'_A, fell out of reach and the reaction left the line of action). A
+  // crossing farther from P is not under the contact: where the line of action is nearly parallel to
+  // one of V's edges, its crossing with that edge's line runs off along the edge and flips with
+  // round-off; taken as it was (any crossing not beyond V), it sent B's reaction to the far gridpoint
+  // of a 1.8 cm edge and back from step to step, a self-excited oscillation of a 5 cm cell's corner
+  // pair that held the damping servo at its upper bound and kept the gravity stage from converging
+  // (docs/theory-contacts.md section 2).
+  const double zone = vb.rounded ? vb.dt : m.rounding;
+  const LineOfAction line{px, py, g.nx, g.ny, std::abs(g.gap) + zone + dta, zone};
+  // Of V's two edges the crossing in reach, the one nearer P if both are (a second crossing lies
+  // behind P, through B); else the zone point nearer P. Ties: V's outgoing edge.
+  const Crossing next = crossing(m, ring_b[k], ring_b[k + 1 == n ? 0 : k + 1], true, line);
+  const Crossing prev = crossing(m, ring_b[kprev], ring_b[kprev + 1 == n ? 0 : kprev + 1], false, line);
+  const bool take_prev = prev.in_reach != next.in_reach ? prev.in_reach : prev.dist2 < next.dist2;
+  const Crossing& x = take_prev ? prev : next;
+  g.e0 = x.g0;
+  g.e1 = x.g1;
+  g.xi = x.t;  // in [0, 1] by construction (both branches clamp into the edge)
+}
+
 // Contact geometry of corner ka of block a against block b, with the roundings taken from
 // `vertex(block, local ring index)` and B's closest rounded-boundary feature to a point from
 // `closest(x, y)` (a Closest; Feature::None when no feature's region holds the point: then false and
@@ -298,137 +462,30 @@ bool corner_geometry(const Model& m, Index a, Index ka, Index b, ClosestTo&& clo
   const Index corner = ring_at(m, a, ka);
   const double px = m.gp.x[corner], py = m.gp.y[corner];
   const Vertex& va = vertex(a, ka);
-  const double d = m.rounding;
-  Closest c;
-  double ra = 0.0;
-  bool measured = false;
-  if (va.rounded) {
-    // The point of A's circle nearest B is Ca - ra n, n = B's outward normal at B's point nearest Ca.
-    // It lies on A's arc when -n is inside the arc's sector [n0, n1]; else the arc's nearest point is
-    // its end on that side, the tangent point, taken as a point. Both agree on the sector's border, so
-    // the gap stays continuous.
-    double qx = va.cx, qy = va.cy;
-    c = closest(qx, qy);
-    if (c.kind != Feature::None) {
-      const double wx = -c.nx, wy = -c.ny;
-      const double c0 = va.n0x * wy - va.n0y * wx;  // n0 x w
-      const double c1 = wx * va.n1y - wy * va.n1x;  // w x n1
-      if (c0 >= -kRegionTol && c1 >= -kRegionTol) {
-        ra = va.r;
-      } else {
-        // Tangent point on the incoming edge (P - d' t0, t0 = (-n0y, n0x)) or on the outgoing one.
-        const bool incoming = c0 < c1;
-        qx = incoming ? px + va.dt * va.n0y : px - va.dt * va.n1y;  // t1 = (-n1y, n1x)
-        qy = incoming ? py - va.dt * va.n0x : py + va.dt * va.n1x;
-        c = closest(qx, qy);
-      }
-      // B's point nearest the arc, q - gap_q n, must be near the corner: the arc of a nearly flat
-      // vertex has its centre up to 115 d' away, and from there B's nearest feature may be anywhere.
-      // Farther than 3d from P (no part of B within d of the arc, or an overlap deeper than 2d, which is
-      // not a state of the model) the corner is measured as a point.
-      if (c.kind != Feature::None) {
-        const double bx = qx - c.gap * c.nx - px, by = qy - c.gap * c.ny - py;
-        measured = bx * bx + by * by <= 9.0 * d * d;
-      }
-    }
-  }
-  if (!measured) {
-    ra = 0.0;
-    c = closest(px, py);
-    if (c.kind == Feature::None) return false;
-  }
+  CornerMeasure cm;
+  measure_corner(va, px, py, m.rounding, closest, cm);
+  const Closest& c = cm.c;
+  if (c.kind == Feature::None) return false;
   g.nx = c.nx;
   g.ny = c.ny;
-  g.gap = c.gap - ra;
+  g.gap = c.gap - cm.ra;
   g.corner_rounded = va.rounded;
-  g.from_arc = measured;
+  g.from_arc = cm.measured;
   const Index* ring_b = m.blocks.ring_gp.data() + m.blocks.ring_offset[b];
   const Index n = m.blocks.ring_size(b);
   // Corner-corner when A's rounded corner meets B's rounded corner (for two arcs |Ca - Cb| - ra - rb,
   // along the line of the centres), corner-edge otherwise. Either way B's reaction goes to the two
   // gridpoints of one edge of B at xi.
   g.type = c.kind == Feature::Arc && va.rounded ? ContactType::CornerCorner : ContactType::CornerEdge;
-  auto edge_end = [&](Index e) { return ring_b[e + 1 == n ? 0 : e + 1]; };
   if (c.kind == Feature::Segment) {
-    // On a flat part the normal is the edge's: the projection of P is where the line of action
-    // through P meets the edge.
-    g.e0 = ring_b[c.k];
-    g.e1 = edge_end(c.k);
-    const double ex = m.gp.x[g.e1] - m.gp.x[g.e0], ey = m.gp.y[g.e1] - m.gp.y[g.e0];
-    const double l2 = ex * ex + ey * ey;
-    double xi = l2 > 0 ? ((px - m.gp.x[g.e0]) * ex + (py - m.gp.y[g.e0]) * ey) / l2 : 0.0;
-    g.xi = std::clamp(xi, 0.0, 1.0);
+    reaction_on_segment(m, ring_b, n, c.k, px, py, g);
     return true;
   }
-  // Near B's vertex V (its arc, or an unrounded vertex): the normal is not the edge's, so B's
-  // reaction goes where the line of action through P along n crosses one of V's two edges, not to
-  // V itself or to P's projection. Then the forces on A (at P) and on B are collinear and make no
-  // couple. Applied at V, a corner-corner pair whose corners had slid apart by s made a couple
-  // fn * s (s up to ~2d): a non-conservative force that can feed a self-excited oscillation of the
-  // pair (the 17 000 rad/s corner pairs of the 10 cm case, docs/validation.md section 5).
-  const Index kprev = c.k == 0 ? n - 1 : c.k - 1;
-  // The line of action meets B's boundary under the contact within its reach of P: |gap| (the
-  // overlap, or the gap) plus the rounding zone of V (d' of the arc, d for an unrounded vertex) plus,
-  // when the gap is measured from A's arc, A's own tangent distance d'_A (no point of that arc is
-  // farther than d'_A from P; without it the crossing of a sharp corner at a vertex of B with short
-  // edges, d'_B < d'_A, fell out of reach and the reaction left the line of action). A
-  // crossing farther from P is not under the contact: where the line of action is nearly parallel to
-  // one of V's edges, its crossing with that edge's line runs off along the edge and flips with
-  // round-off; taken as it was (any crossing not beyond V), it sent B's reaction to the far gridpoint
-  // of a 1.8 cm edge and back from step to step, a self-excited oscillation of a 5 cm cell's corner
-  // pair that held the damping servo at its upper bound and kept the gravity stage from converging
-  // (docs/theory-contacts.md section 2).
   const Vertex& vb = vertex(b, c.k);
-  const double zone = vb.rounded ? vb.dt : d;
-  const double reach = std::abs(g.gap) + zone + (measured ? va.dt : 0.0);
-  struct Crossing {
-    Index g0 = -1, g1 = -1;
-    double t = 0, dist2 = 0;  // parameter on the edge and squared distance of that point from P
-    bool in_reach = false;
-  };
-  // Edge e of B; V at t = 0 (V's outgoing edge) or at t = 1 (its incoming one).
-  auto crossing = [&](Index e, bool v_at_start) {
-    Crossing r;
-    r.g0 = ring_b[e];
-    r.g1 = edge_end(e);
-    const double x0 = m.gp.x[r.g0], y0 = m.gp.y[r.g0];
-    const double ex = m.gp.x[r.g1] - x0, ey = m.gp.y[r.g1] - y0;
-    const double l2 = ex * ex + ey * ey;
-    if (!(l2 > 0)) {
-      r.t = v_at_start ? 0.0 : 1.0;
-      r.dist2 = std::numeric_limits<double>::infinity();
-      return r;
-    }
-    auto dist2_at = [&](double t) {
-      const double qx = x0 + t * ex - px, qy = y0 + t * ey - py;
-      return qx * qx + qy * qy;
-    };
-    const double l = std::sqrt(l2);
-    const double den = ex * g.ny - ey * g.nx;  // e x n
-    if (std::abs(den) > 1e-6 * l) {
-      // The line P + s n meets the edge's line at t.
-      const double t = ((px - x0) * g.ny - (py - y0) * g.nx) / den;
-      r.t = std::clamp(t, 0.0, 1.0);
-      r.dist2 = dist2_at(r.t);
-      r.in_reach = t >= -1e-9 && t <= 1.0 + 1e-9 && r.dist2 <= reach * reach * (1.0 + 1e-9);
-    }
-    if (!r.in_reach) {
-      // Parallel, off the edge or out of reach: the point of the edge's zone nearest P.
-      const double dz = std::min(1.0, zone / l);
-      const double lo = v_at_start ? 0.0 : 1.0 - dz, hi = v_at_start ? dz : 1.0;
-      r.t = std::clamp(((px - x0) * ex + (py - y0) * ey) / l2, lo, hi);
-      r.dist2 = dist2_at(r.t);
-    }
-    return r;
-  };
-  // Of V's two edges the crossing in reach, the one nearer P if both are (a second crossing lies
-  // behind P, through B); else the zone point nearer P. Ties: V's outgoing edge.
-  const Crossing next = crossing(c.k, true), prev = crossing(kprev, false);
-  const bool take_prev = prev.in_reach != next.in_reach ? prev.in_reach : prev.dist2 < next.dist2;
-  const Crossing& x = take_prev ? prev : next;
-  g.e0 = x.g0;
-  g.e1 = x.g1;
-  g.xi = x.t;  // in [0, 1] by construction (both branches clamp into the edge)
+  // Read after vertex(b, ...): corner_geometry_among's vertex() fills one slot, so in detection va is
+  // now vb and the reach adds B's d' where the per-step update (cached roundings) adds A's.
+  const double dta = cm.measured ? va.dt : 0.0;
+  reaction_near_vertex(m, ring_b, n, c.k, vb, dta, px, py, g);
   return true;
 }
 
@@ -504,37 +561,203 @@ Closest search_window(Index n, Index kb, double px, double py, VertexAt&& vertex
 // neighbours could come nearer, by at most h (1 - cos phi), phi the sum of its reflex turns: below
 // 1e-3 h, and zero as the gap closes. Inside B (an overlap of depth h) a feature beyond the neighbours
 // is nearer only where B is thinner than 2 h away from its rounded corners. We take blocks to be no
-// thinner than d/2 there (an assumption, not checked per step: the rounding rule gives d = 2.2 mm
-// for the 5 and 10 cm Prestwood cells, a small fraction of their size), so up to d/4 the feature is settled; deeper, the bounds of the full
-// search decide from the positions of the window's outer vertices.
+// thinner than d/2 there (an assumption, not checked per step: the rounding rule gives d = 2.2 mm for
+// the 5 and 10 cm Prestwood cells, a small fraction of their size), so up to d/4 the feature is
+// settled; deeper, the bounds of the full search decide from the positions of the window's outer
+// vertices.
 [[gnu::always_inline]] inline bool settled_beyond(const Closest& best, double d) {
   return best.gap >= 0 || best.dist <= 0.25 * d;
+}
+
+// Lower bounds of the feature-first search (search_feature_first, below): a window feature farther
+// than `t` from the point cannot beat the best of the current edge (nor, a fortiori, a better best
+// found meanwhile: t is not lowered, which only skips less); an arc or point of a vertex lies within d
+// of the vertex, hence `t_vertex` = t + d for the vertex's own position. Distances in the maximum norm,
+// which is at most the Euclidean one, so the bounds stay lower bounds and cost no multiplication.
+struct SkipBound {
+  double t, t_vertex;
+};
+
+[[gnu::always_inline]] inline SkipBound skip_bound(const Closest& best, double px, double py, double d) {
+  const double t = best.dist * (1.0 + 1e-9) + 1e-9 * (std::abs(px) + std::abs(py) + 200.0 * d);
+  return {t, t + d};
+}
+
+// Offset of a window vertex from the point, its maximum norm and its 1-norm (for the margins).
+struct Offset {
+  double ax, ay, max, sum;
+};
+
+[[gnu::always_inline]] inline Offset offset_from(double px, double py, double gx, double gy) {
+  const double ax = px - gx, ay = py - gy;
+  const double aax = std::abs(ax), aay = std::abs(ay);
+  return Offset{ax, ay, std::max(aax, aay), aax + aay};
+}
+
+// Whether a vertex at offset o (its arc or point: within d of it) is farther than t_vertex.
+[[gnu::always_inline]] inline bool vertex_beyond(const Offset& o, double t_vertex) {
+  return o.max * (1.0 - 1e-9) > t_vertex;
+}
+
+// Whether everything within `limit - t` of the bounding box of the vertices at offsets o0, o1 is
+// farther than t: the maximum-norm distance to the box (px - xmin = max(ax), xmax - px = -min(ax)) is
+// beyond `limit`. limit = t: the flat part of the edge o0 -> o1; limit = t + d: that flat part and the
+// arcs or points of both its end vertices.
+[[gnu::always_inline]] inline bool box_beyond(const Offset& o0, const Offset& o1, double limit) {
+  const double ex = std::max(std::min(o0.ax, o1.ax), -std::max(o0.ax, o1.ax));
+  const double ey = std::max(std::min(o0.ay, o1.ay), -std::max(o0.ay, o1.ay));
+  return std::max(ex, ey) * (1.0 - 1e-9) > limit + 1e-9 * (o0.sum + o1.sum);
+}
+
+// Ring of at most five edges (the reference searches it whole), after the current edge k0 -> k1 was
+// offered: the whole ring when no feature of the current edge holds the point, else every other
+// feature unless its bound puts it beyond `bound`.
+template <class VertexAt, class PositionAt>
+[[gnu::always_inline]] inline void offer_rest_of_small_ring(Index n, Index k0, Index k1, double px, double py,
+                                                            const SkipBound& bound, VertexAt&& vertex_at,
+                                                            PositionAt&& position_at, Closest& best) {
+  const double inf = std::numeric_limits<double>::infinity();
+  if (best.kind == Feature::None) {
+    search_whole_ring(n, px, py, vertex_at, best);
+    return;
+  }
+  Offset o[5];
+  for (Index k = 0; k < n; ++k) {
+    double gx, gy;
+    position_at(k, gx, gy);
+    o[k] = offset_from(px, py, gx, gy);
+  }
+  for (Index k = 0; k < n; ++k) {
+    const Index kn = k + 1 == n ? 0 : k + 1;
+    if (k != k0 && !box_beyond(o[k], o[kn], bound.t))
+      consider_segment(vertex_at(k), vertex_at(kn), k, px, py, inf, best);
+    if (k != k0 && k != k1 && !vertex_beyond(o[k], bound.t_vertex)) consider_vertex(vertex_at(k), k, px, py, inf, best);
+  }
+}
+
+// The window's vertices around the current edge k0 -> k1 of a ring of n > 5 edges: offsets -2, -1
+// (kk[0], kk[1]), 0, +1 (k0, k1) and +2, +3 (kk[4], kk[5]).
+struct Window {
+  Index kk[6];
+};
+
+[[gnu::always_inline]] inline Window window_around(Index k0, Index k1, Index n) {
+  Window w;
+  w.kk[2] = k0;
+  w.kk[3] = k1;
+  w.kk[1] = k0 == 0 ? n - 1 : k0 - 1;
+  w.kk[0] = w.kk[1] == 0 ? n - 1 : w.kk[1] - 1;
+  w.kk[4] = k1 + 1 == n ? 0 : k1 + 1;
+  w.kk[5] = w.kk[4] + 1 == n ? 0 : w.kk[4] + 1;
+  return w;
+}
+
+// Whether both outer sides of the window (flat part kb - 2 with vertices kb - 2, kb - 1; flat part
+// kb + 2 with vertices kb + 2, kb + 3) lie beyond the bound. Positions from the roundings: their slots
+// neighbour the current edge's in memory, so they are in cache where the gridpoint arrays are not.
+template <class VertexAt>
+[[gnu::always_inline]] inline bool outer_sides_beyond(const Window& w, double px, double py, const SkipBound& bound,
+                                                      VertexAt&& vertex_at) {
+  Offset o[4];
+  const int jj[4] = {0, 1, 4, 5};
+  for (int j = 0; j < 4; ++j) {
+    const Vertex& r = vertex_at(w.kk[jj[j]]);
+    o[j] = offset_from(px, py, r.x, r.y);
+  }
+  return box_beyond(o[0], o[1], bound.t_vertex) && box_beyond(o[2], o[3], bound.t_vertex);
+}
+
+// No feature of the current edge holds the point: every other feature of the window, then, if none
+// holds it either, the whole ring.
+template <class VertexAt>
+[[gnu::always_inline]] inline void offer_rest_of_window(Index n, const Window& w, const Vertex& v0, const Vertex& v1,
+                                                        double px, double py, VertexAt&& vertex_at, Closest& best) {
+  const double inf = std::numeric_limits<double>::infinity();
+  const Vertex& r1 = vertex_at(w.kk[1]);
+  const Vertex& r4 = vertex_at(w.kk[4]);
+  const Vertex& r0 = vertex_at(w.kk[0]);
+  const Vertex& r5 = vertex_at(w.kk[5]);
+  consider_segment(r1, v0, w.kk[1], px, py, inf, best);
+  consider_segment(v1, r4, w.kk[3], px, py, inf, best);
+  consider_segment(r0, r1, w.kk[0], px, py, inf, best);
+  consider_segment(r4, r5, w.kk[4], px, py, inf, best);
+  const Vertex* r[6] = {&r0, &r1, nullptr, nullptr, &r4, &r5};
+  for (int j : {1, 4, 0, 5}) consider_vertex(*r[j], w.kk[j], px, py, inf, best);
+  if (best.kind == Feature::None) search_whole_ring(n, px, py, vertex_at, best);
+}
+
+// One outer side of the window: the flat part of edge ks -> ke and its two end vertices, `inner` (the
+// vertex next to the current edge, rounding r_inner: ke when inner_is_end, else ks) first. One bound
+// for all three first (they lie within d of the edge's box), then each feature's own; the outer
+// vertex's rounding is fetched only when one of its features is offered.
+template <bool kInnerIsEnd, class VertexAt>
+[[gnu::always_inline]] inline void offer_outer_side(Index ks, Index ke, const Vertex& r_inner, const Offset& os,
+                                                    const Offset& oe, const SkipBound& bound, double px, double py,
+                                                    VertexAt&& vertex_at, Closest& best) {
+  if (box_beyond(os, oe, bound.t_vertex)) return;
+  const double inf = std::numeric_limits<double>::infinity();
+  const Index k_inner = kInnerIsEnd ? ke : ks, k_outer = kInnerIsEnd ? ks : ke;
+  const Offset& o_inner = kInnerIsEnd ? oe : os;
+  const Offset& o_outer = kInnerIsEnd ? os : oe;
+  const Vertex* r_outer = nullptr;
+  if (!vertex_beyond(o_inner, bound.t_vertex)) consider_vertex(r_inner, k_inner, px, py, inf, best);
+  if (!box_beyond(os, oe, bound.t)) {
+    r_outer = &vertex_at(k_outer);
+    if constexpr (kInnerIsEnd) consider_segment(*r_outer, r_inner, ks, px, py, inf, best);
+    else consider_segment(r_inner, *r_outer, ks, px, py, inf, best);
+  }
+  if (!vertex_beyond(o_outer, bound.t_vertex)) {
+    if (!r_outer) r_outer = &vertex_at(k_outer);
+    consider_vertex(*r_outer, k_outer, px, py, inf, best);
+  }
+}
+
+// A feature of the current edge holds the point: the neighbouring flat parts (one of them usually
+// competes: the corner sits near a vertex of B), then the two outer sides only past their bounds;
+// positions of kb - 1 and kb + 2 from their roundings, of kb - 2 and kb + 3 from the gridpoints.
+template <class VertexAt, class PositionAt>
+[[gnu::always_inline]] inline void offer_beyond_current_edge(const Window& w, const Vertex& v0, const Vertex& v1,
+                                                             double px, double py, const SkipBound& bound,
+                                                             VertexAt&& vertex_at, PositionAt&& position_at,
+                                                             Closest& best) {
+  const double inf = std::numeric_limits<double>::infinity();
+  const Vertex& r1 = vertex_at(w.kk[1]);
+  const Vertex& r4 = vertex_at(w.kk[4]);
+  consider_segment(r1, v0, w.kk[1], px, py, inf, best);
+  consider_segment(v1, r4, w.kk[3], px, py, inf, best);
+  double gx0, gy0, gx5, gy5;
+  position_at(w.kk[0], gx0, gy0);
+  position_at(w.kk[5], gx5, gy5);
+  const Offset o0 = offset_from(px, py, gx0, gy0), o1 = offset_from(px, py, r1.x, r1.y);
+  const Offset o4 = offset_from(px, py, r4.x, r4.y), o5 = offset_from(px, py, gx5, gy5);
+  offer_outer_side<true>(w.kk[0], w.kk[1], r1, o0, o1, bound, px, py, vertex_at, best);
+  offer_outer_side<false>(w.kk[4], w.kk[5], r4, o4, o5, bound, px, py, vertex_at, best);
 }
 
 // Feature-first search (docs/theory-contacts.md, "Per-step geometry update"). On a block B with a
 // sharp reflex vertex it gives search_window's result bit for bit; on the others (convex B: Voronoi
 // cells, voussoirs, the platen) it stops at the current edge when that edge's best is settled (above),
 // which is search_window's feature but at exact ties, where both features give the same gap. The
-// window's choice is the minimum, by the total order (dist, kind,
-// index) of `better`, over the window features whose region contains the point; it does not depend on
-// the order of the offers. So: offer first the three features of the current facing edge kb (its flat
-// part and its two end vertices: the previous step's feature is one of them), then each other window
-// feature only if it could still win, i.e. unless a lower bound on its distance, from gridpoint
-// positions alone (no rounding), exceeds the best distance so far. A skipped feature has a distance
-// > best.dist, so it could not have been chosen; an offered one is offered with the same numbers.
+// window's choice is the minimum, by the total order (dist, kind, index) of `better`, over the window
+// features whose region contains the point; it does not depend on the order of the offers. So: offer
+// first the three features of the current facing edge kb (its flat part and its two end vertices: the
+// previous step's feature is one of them), then each other window feature only if it could still win,
+// i.e. unless a lower bound on its distance, from gridpoint positions alone (no rounding), exceeds the
+// best distance so far. A skipped feature has a distance > best.dist, so it could not have been
+// chosen; an offered one is offered with the same numbers.
 // Lower bounds: the flat part of edge j lies on the edge, so its distance (|perpendicular distance|,
 // the point's projection within the flat part up to kRegionTol) is at least the distance to the
 // edge's bounding box; an arc at vertex j lies within the triangle (vertex, tangent points), i.e.
 // within d' <= d of the vertex, so its distance is at least |p - vertex| - d; an unrounded vertex's is
 // |p - vertex|; both measured in the maximum norm (at most the Euclidean distance), which needs no
 // multiplication. Flat part kb - 2 and vertices kb - 2, kb - 1 lie within d of the box of vertices
-// kb - 2, kb - 1: one bound skips all three (likewise kb + 2, kb + 3, flat part kb + 2). Margins: the bounds are scaled by 1 - 1e-9 and the threshold carries 1e-9 of the
-// coordinates, of 200 d (the arc radius is below 115 d) and, for a flat part, of the 1-norm offsets of
-// its end points; the round-off of a bound and of a candidate's distance is a few ulps of those
-// scales (1e-16 relative), the flat part's region tolerance 1e-12 of its length, so a skipped
-// feature is certainly farther. The margins are far below the gaps between features, so they cost no
-// skips in practice. Rings of up to five edges are searched whole by the reference: the same scheme
-// over the whole ring.
+// kb - 2, kb - 1: one bound skips all three (likewise kb + 2, kb + 3, flat part kb + 2). Margins: the
+// bounds are scaled by 1 - 1e-9 and the threshold carries 1e-9 of the coordinates, of 200 d (the arc
+// radius is below 115 d) and, for a flat part, of the 1-norm offsets of its end points; the round-off
+// of a bound and of a candidate's distance is a few ulps of those scales (1e-16 relative), the flat
+// part's region tolerance 1e-12 of its length, so a skipped feature is certainly farther. The margins
+// are far below the gaps between features, so they cost no skips in practice. Rings of up to five
+// edges are searched whole by the reference: the same scheme over the whole ring.
 template <class VertexAt, class PositionAt>
 Closest search_feature_first(Index n, Index kb, double px, double py, double d, bool convex, VertexAt&& vertex_at,
                              PositionAt&& position_at) {
@@ -552,122 +775,17 @@ Closest search_feature_first(Index n, Index kb, double px, double py, double d, 
   // nearer outside B or within d/4 inside it (settled_beyond); deeper, the bounds below decide.
   const bool settle = convex && settled(best, v0, v1, px, py);
   if (settle && settled_beyond(best, d)) return best;
-  // A feature farther than t cannot beat the best of the current edge (nor, a fortiori, a better
-  // best found meanwhile: t is not lowered, which only skips less). Distances in the maximum norm,
-  // which is at most the Euclidean one, so the bounds stay lower bounds and cost no multiplication.
-  const double t = best.dist * (1.0 + 1e-9) + 1e-9 * (std::abs(px) + std::abs(py) + 200.0 * d);
-  const double t_vertex = t + d;
-  // Per vertex: offsets from the point, their maximum norm and their 1-norm (for the margins).
-  struct Offset {
-    double ax, ay, max, sum;
-  };
-  auto offset = [&](double gx, double gy) {
-    const double ax = px - gx, ay = py - gy;
-    const double aax = std::abs(ax), aay = std::abs(ay);
-    return Offset{ax, ay, std::max(aax, aay), aax + aay};
-  };
-  auto vertex_far = [&](const Offset& o) { return o.max * (1.0 - 1e-9) > t_vertex; };
-  auto segment_far = [&](const Offset& o0, const Offset& o1) {  // flat part of the edge o0 -> o1
-    // Maximum-norm distance to the edge's bounding box: px - xmin = max(ax), xmax - px = -min(ax).
-    const double ex = std::max(std::min(o0.ax, o1.ax), -std::max(o0.ax, o1.ax));
-    const double ey = std::max(std::min(o0.ay, o1.ay), -std::max(o0.ay, o1.ay));
-    return std::max(ex, ey) * (1.0 - 1e-9) > t + 1e-9 * (o0.sum + o1.sum);
-  };
-  if (n <= 5) {  // the reference searches the whole ring
-    if (best.kind == Feature::None) {
-      search_whole_ring(n, px, py, vertex_at, best);
-      return best;
-    }
-    Offset o[5];
-    for (Index k = 0; k < n; ++k) {
-      double gx, gy;
-      position_at(k, gx, gy);
-      o[k] = offset(gx, gy);
-    }
-    for (Index k = 0; k < n; ++k) {
-      const Index kn = k + 1 == n ? 0 : k + 1;
-      if (k != k0 && !segment_far(o[k], o[kn])) consider_segment(vertex_at(k), vertex_at(kn), k, px, py, inf, best);
-      if (k != k0 && k != k1 && !vertex_far(o[k])) consider_vertex(vertex_at(k), k, px, py, inf, best);
-    }
+  const SkipBound bound = skip_bound(best, px, py, d);
+  if (n <= 5) {
+    offer_rest_of_small_ring(n, k0, k1, px, py, bound, vertex_at, position_at, best);
     return best;
   }
-  // The rest of the window: vertices at offsets -2, -1 (kk[0], kk[1]) and +2, +3 (kk[4], kk[5]).
-  Index kk[6];
-  kk[2] = k0;
-  kk[3] = k1;
-  kk[1] = k0 == 0 ? n - 1 : k0 - 1;
-  kk[0] = kk[1] == 0 ? n - 1 : kk[1] - 1;
-  kk[4] = k1 + 1 == n ? 0 : k1 + 1;
-  kk[5] = kk[4] + 1 == n ? 0 : kk[4] + 1;
-  if (settle) {  // deeper than d/4 in B
-    // Positions from the roundings: their slots neighbour v0's and v1's in memory, so they are in
-    // cache where the gridpoint arrays are not.
-    Offset o[4];
-    const int jj[4] = {0, 1, 4, 5};
-    for (int j = 0; j < 4; ++j) {
-      const Vertex& w = vertex_at(kk[jj[j]]);
-      o[j] = offset(w.x, w.y);
-    }
-    auto far_side = [&](const Offset& a, const Offset& b) {  // everything within d of the box of a, b
-      const double ex = std::max(std::min(a.ax, b.ax), -std::max(a.ax, b.ax));
-      const double ey = std::max(std::min(a.ay, b.ay), -std::max(a.ay, b.ay));
-      return std::max(ex, ey) * (1.0 - 1e-9) > t + d + 1e-9 * (a.sum + b.sum);
-    };
-    if (far_side(o[0], o[1]) && far_side(o[2], o[3])) return best;
-  }
-  const Vertex* v[6] = {nullptr, nullptr, &v0, &v1, nullptr, nullptr};
-  auto rounding = [&](int j) -> const Vertex& {
-    if (!v[j]) v[j] = &vertex_at(kk[j]);
-    return *v[j];
-  };
-  if (best.kind == Feature::None) {  // left the current edge's regions: the rest of the window
-    consider_segment(rounding(1), v0, kk[1], px, py, inf, best);
-    consider_segment(v1, rounding(4), kk[3], px, py, inf, best);
-    consider_segment(rounding(0), rounding(1), kk[0], px, py, inf, best);
-    consider_segment(rounding(4), rounding(5), kk[4], px, py, inf, best);
-    for (int j : {1, 4, 0, 5}) consider_vertex(rounding(j), kk[j], px, py, inf, best);
-    if (best.kind == Feature::None) search_whole_ring(n, px, py, vertex_at, best);
-    return best;
-  }
-  // The neighbouring flat parts (one of them usually competes: the corner sits near a vertex of B),
-  // then the rest only past their bounds; positions of kb - 1 and kb + 2 from their roundings.
-  consider_segment(rounding(1), v0, kk[1], px, py, inf, best);
-  consider_segment(v1, rounding(4), kk[3], px, py, inf, best);
-  double gx[6], gy[6];
-  position_at(kk[0], gx[0], gy[0]);
-  position_at(kk[5], gx[5], gy[5]);
-  gx[1] = v[1]->x;
-  gy[1] = v[1]->y;
-  gx[4] = v[4]->x;
-  gy[4] = v[4]->y;
-  double ax[6], ay[6], sum[6];
-  for (int j : {0, 1, 4, 5}) {
-    ax[j] = px - gx[j];
-    ay[j] = py - gy[j];
-    sum[j] = std::abs(ax[j]) + std::abs(ay[j]);
-  }
-  auto far_vertex = [&](int j) { return std::max(std::abs(ax[j]), std::abs(ay[j])) * (1.0 - 1e-9) > t_vertex; };
-  // Whether everything within `extra` of the bounding box of window vertices j, j + 1 is farther than
-  // t: maximum-norm distance to the box (px - xmin = max(ax), xmax - px = -min(ax)) minus extra.
-  auto far_segment_plus = [&](int j, double extra) {
-    const double ex = std::max(std::min(ax[j], ax[j + 1]), -std::max(ax[j], ax[j + 1]));
-    const double ey = std::max(std::min(ay[j], ay[j + 1]), -std::max(ay[j], ay[j + 1]));
-    return std::max(ex, ey) * (1.0 - 1e-9) > t + extra + 1e-9 * (sum[j] + sum[j + 1]);
-  };
-  auto far_segment = [&](int j) { return far_segment_plus(j, 0.0); };  // the flat part j -> j + 1
-  // One bound per side first: the flat part kb - 2 and the arcs or points of vertices kb - 2 and
-  // kb - 1 all lie within d of the bounding box of vertices kb - 2, kb - 1 (likewise kb + 2, kb + 3 on
-  // the other side); only when a side is near are its three features bounded one by one.
-  if (!far_segment_plus(0, d)) {
-    if (!far_vertex(1)) consider_vertex(*v[1], kk[1], px, py, inf, best);
-    if (!far_segment(0)) consider_segment(rounding(0), *v[1], kk[0], px, py, inf, best);
-    if (!far_vertex(0)) consider_vertex(rounding(0), kk[0], px, py, inf, best);
-  }
-  if (!far_segment_plus(4, d)) {
-    if (!far_vertex(4)) consider_vertex(*v[4], kk[4], px, py, inf, best);
-    if (!far_segment(4)) consider_segment(*v[4], rounding(5), kk[4], px, py, inf, best);
-    if (!far_vertex(5)) consider_vertex(rounding(5), kk[5], px, py, inf, best);
-  }
+  const Window w = window_around(k0, k1, n);
+  if (settle && outer_sides_beyond(w, px, py, bound, vertex_at)) return best;  // settled, deeper than d/4 in B
+  if (best.kind == Feature::None)
+    offer_rest_of_window(n, w, v0, v1, px, py, vertex_at, best);
+  else
+    offer_beyond_current_edge(w, v0, v1, px, py, bound, vertex_at, position_at, best);
   return best;
 }
 
@@ -714,35 +832,16 @@ Closest closest_feature_first(const Model& m, Index b, Index kb, double px, doub
 }
 
 bool corner_geometry_among(const Model& m, Index a, Index ka, Index b, std::span<const Index> edges, double d,
-                           double deeper, Geometry& g) {
+                           Geometry& g) {
   const double inf = std::numeric_limits<double>::infinity();
   Vertex scratch;
   auto vertex = [&](Index blk, Index k) -> const Vertex& {
     scratch = vertex_rounding(m, blk, k, d);
     return scratch;
   };
-  // Only B's edges within 3d (+ deeper) of the corner point (exact distance to the straight edge): the
-  // set does not depend on how the candidates were binned, so neither does the result; every feature
-  // that can be in contact with the corner's arc (within d' <= d of P) lies on them.
-  const Index corner = m.blocks.ring_gp[m.blocks.ring_offset[a] + wrap(ka, m.blocks.ring_size(a))];
-  const double px = m.gp.x[corner], py = m.gp.y[corner];
-  const Index nb = m.blocks.ring_size(b);
-  const double reach2 = deeper > 0 ? (3.0 * d + deeper) * (3.0 * d + deeper) * (1.0 + 1e-9) : 9.0 * d * d * (1.0 + 1e-9);
-  static thread_local std::vector<Index> near;
-  near.clear();
-  for (Index k : edges) {
-    const Index g0 = m.blocks.ring_gp[m.blocks.ring_offset[b] + wrap(k, nb)];
-    const Index g1 = m.blocks.ring_gp[m.blocks.ring_offset[b] + wrap(k + 1, nb)];
-    const double ex = m.gp.x[g1] - m.gp.x[g0], ey = m.gp.y[g1] - m.gp.y[g0];
-    const double wx = px - m.gp.x[g0], wy = py - m.gp.y[g0];
-    const double l2 = ex * ex + ey * ey;
-    const double t = l2 > 0 ? std::clamp((wx * ex + wy * ey) / l2, 0.0, 1.0) : 0.0;
-    const double dx = wx - t * ex, dy = wy - t * ey;
-    if (dx * dx + dy * dy <= reach2) near.push_back(k);
-  }
   auto closest = [&](double qx, double qy) {
     Closest best;
-    for (Index k : near) consider_edge(m, b, k, qx, qy, d, inf, best);
+    for (Index k : edges) consider_edge(m, b, k, qx, qy, d, inf, best);
     return best;
   };
   return corner_geometry(m, a, wrap(ka, m.blocks.ring_size(a)), b, closest, vertex, g);

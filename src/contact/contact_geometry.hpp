@@ -30,16 +30,30 @@ struct Vertex {
   bool rounded = false;                             // convex, interior angle < 180 deg - kFlatTurn
 };
 
-// A reflex vertex turning by more than kFlatTurn (a concave corner of the ring). Blocks without one are
-// convex up to the flat vertices, which is what lets a search stop at the current edge
-// (search_feature_first, "settled"). The turn from the edge normals (their cross product is the
-// tangents' one).
 inline const double kCosFlatTurn = std::cos(kFlatTurn);  // once, not a guarded static per call
 
-inline bool sharp_reflex(const Vertex& v) {
-  const double sin_t = v.n0x * v.n1y - v.n0y * v.n1x, cos_t = v.n0x * v.n1x + v.n0y * v.n1y;
-  return sin_t < 0 && cos_t < kCosFlatTurn;
+// The one test of a vertex's turn against kFlatTurn, from sin and cos of its turning angle theta in
+// (-pi, pi] (cross and dot products of the unit directions of its incoming and outgoing edges, or of
+// their outward normals: the same): +1 for a convex vertex turning by more than kFlatTurn (rounded),
+// -1 for a reflex one (a concave corner of the ring), 0 for a flat vertex, a spike (theta = pi) or a
+// zero-length edge. Its users ask different questions of different roundings: whether a vertex is
+// rounded now (finish_vertex) or at rest (rounded_at_rest, twin choice), whether a block is convex
+// (sharp_reflex); one definition keeps their thresholds one.
+inline int sharp_turn(double sin_t, double cos_t) {
+  if (!(cos_t < kCosFlatTurn)) return 0;
+  return sin_t > 0 ? 1 : sin_t < 0 ? -1 : 0;
 }
+
+// A reflex vertex turning by more than kFlatTurn. Blocks without one are convex up to the flat
+// vertices, which is what lets a search stop at the current edge (search_feature_first, "settled").
+inline bool sharp_reflex(const Vertex& v) {
+  return sharp_turn(v.n0x * v.n1y - v.n0y * v.n1x, v.n0x * v.n1x + v.n0y * v.n1y) < 0;
+}
+
+// Whether vertex k (local ring index) of block b is rounded in the reference geometry (positions x0,
+// y0): the rule of the rounding (sharp_turn of the unit edge directions), a property of the mesh, the
+// same on every rank and at every step.
+bool rounded_at_rest(const Model& m, Index b, Index k);
 
 // Rounding of vertex k (local ring index) of block b with rounding length d, at current positions.
 Vertex vertex_rounding(const Model& m, Index b, Index k, double d);
@@ -75,14 +89,12 @@ struct Geometry {
 // Contact geometry of the corner at local ring index ka of block a against block b
 // (docs/theory-contacts.md, "Contact geometry"): a rounded corner is measured from its arc (the gap
 // between A's rounded corner and B's rounded boundary), an unrounded one from the point. B's
-// features are searched among its edges `edges` (local ring indices; detection: the edges near the
-// corner) or, for the tests' reference, in the window of edges kb-2 .. kb+2 (the search that
-// update_contact_geometry must reproduce bit for bit). False, and g untouched, when no feature's
-// region holds the point searched from.
-// `deeper` (>= 0): how much farther than 3 d B's edges may lie from the corner point (a corner whose
-// contacts overlap by more than d; contact_detection.cpp).
+// features are searched among its edges `edges` (local ring indices; detection: the edges within
+// reach of the corner, edges_within_reach) or, for the tests' reference, in the window of edges
+// kb-2 .. kb+2 (the search that update_contact_geometry must reproduce bit for bit). False, and g
+// untouched, when no feature's region holds the point searched from.
 bool corner_geometry_among(const Model& m, Index a, Index ka, Index b, std::span<const Index> edges, double d,
-                           double deeper, Geometry& g);
+                           Geometry& g);
 bool corner_geometry_window(const Model& m, Index a, Index ka, Index b, Index kb, double d, Geometry& g);
 
 // Closest feature of block b's rounded boundary to the point (px, py) of a contact whose facing edge
@@ -93,9 +105,5 @@ bool corner_geometry_window(const Model& m, Index a, Index ka, Index b, Index kb
 // most five edges or no window feature has the point in its region. For the tests.
 Closest closest_feature_first(const Model& m, Index b, Index kb, double px, double py, double d);
 Closest closest_feature_window(const Model& m, Index b, Index kb, double px, double py, double d);
-
-// detect_contacts with a given bin (cell) size, m; <= 0 picks the default. A cell size larger than
-// the model gives a single cell, i.e. the brute-force search (used by the tests).
-DetectionReport detect_contacts_with_cell(Model& m, bool initial, double cell_size);
 
 }  // namespace archdem::contact

@@ -19,6 +19,7 @@
 #include "archdem/kernels.hpp"
 #include "archdem/model.hpp"
 #include "contact/contact_geometry.hpp"
+#include "contact/detection_stages.hpp"
 
 using namespace archdem;
 
@@ -214,8 +215,8 @@ TEST(ContactDetection, CornerCornerNormalAlongArcCentres) {
   EXPECT_NEAR(m.contacts.gap[j], m.contacts.gap[i], kGeomTol);
   EXPECT_NEAR(off_line_of_action(m, j), 0.0, kGeomTol);
   // Pressed 0.01 d together: the contact forces have no resultant and no moment. With B's reaction
-  // at q itself (before session 5) the pair made a couple fn |(P - q) x n| = fn 1.07e-3 m here, a
-  // non-conservative moment (sliding the corners round a closed path did net work on them).
+  // at q itself the pair would make a couple fn |(P - q) x n| = fn 1.07e-3 m here, a non-conservative
+  // moment (sliding the corners round a closed path would do net work on them).
   double fn = 0;
   for (std::size_t k = 0; k < m.contacts.size(); ++k) {
     m.contacts.gap_ref[k] = m.contacts.gap[k] + 0.01 * d;
@@ -237,7 +238,7 @@ TEST(ContactDetection, CornerCornerNormalAlongArcCentres) {
 
 TEST(ContactDetection, ReactionStaysUnderTheContactAtTheCellJunctionOfThe5cmCase) {
   // Two cells of the 5 cm elasto-plastic Voronoi case (cells 1265 and 1976, at the positions of step
-  // 482 641 of its gravity stage; d = 2.2 mm), found in session 10. Cell A's corner P sits on cell B's
+  // 482 641 of its gravity stage; d = 2.2 mm). Cell A's corner P sits on cell B's
   // vertex V (3.3 um from it, 1.4 um of overlap), and the corner-corner normal, along the arc centres,
   // is parallel to B's edge V -> W (W 1.79 cm from V) to 1e-5 rad: the line of action meets that
   // edge's line wherever the ratio of two tiny numbers puts it. The reaction was sent to W (xi = 1) in
@@ -308,8 +309,8 @@ TEST(ContactDetection, GapOfARoundedCornerIsContinuousNextToBsRoundedCorner) {
   // 1. P crosses x = 1 - d (Ca stays over the flat part): the gap stays -g. The former measure (the
   //    corner point against a flat part, the arc centres against an arc) jumped there from -g to
   //    sqrt(d^2 + (2d - g)^2) - 2d = +0.06 d: pressed to apart (or back) in one step; a corner that
-  //    sank while "apart" met its whole overlap at once (session 4, 30 cm Voronoi case: 0.54 mm,
-  //    44 kN in one step).
+  //    sank while "apart" met its whole overlap at once (30 cm Voronoi case: 0.54 mm, 44 kN in one
+  //    step).
   // 2. P crosses x = 1 (Ca enters the region of B's arc): corner-corner, still -g.
   const double d = 0.01, g = 0.2 * d, eps = 1e-6 * d;
   for (double x : {1 - d - eps, 1 - eps}) {
@@ -427,8 +428,8 @@ TEST(ContactDetection, DeletedWhenSeparatedAndHistoryKeptAcrossRedetection) {
 
 // A matched pair of corners (a twin pair) is one contact. Under load at a soft joint the overlap
 // reaches the rounding length and swings with every vibration; the pair's decisions must not follow it.
-// Until session 14 the pair split whenever |P - Q| > d (the overlap counts in that distance) and the
-// keeper followed the deeper of the two gaps: on the elastic 10 cm Voronoi case (seed 2) a cell
+// A pair that split whenever |P - Q| > d (the overlap counts in that distance), with a keeper that
+// followed the deeper of the two gaps: on the elastic 10 cm Voronoi case (seed 2) a cell
 // under the platen re-split and re-merged at every few re-detections, each time a contact appeared
 // with its whole overlap at once, and the fill gained more energy from it than the platen put in.
 TEST(ContactDetection, TwinPairStaysOneContactWhileItsOverlapSwingsAcrossD) {
@@ -478,7 +479,7 @@ TEST(ContactDetection, TwinPairStaysOneContactWhileItsOverlapSwingsAcrossD) {
   EXPECT_GT(split, 0);
   EXPECT_EQ(r.born_overlapping, 0);
   // Slid back to 0.9 d: the pairs stay split (no merging and splitting at alternate re-detections of a
-  // pair whose slide hovers at d, which pumped energy into a joint under the platen, session 16).
+  // pair whose slide hovers at d, which pumps energy into a joint under the platen).
   const Index split_count = r.contacts;
   translate(m, B, 0, -0.5 * d);
   r = detect_contacts(m, false);
@@ -499,8 +500,8 @@ TEST(ContactDetection, TwinPairStaysOneContactWhileItsOverlapSwingsAcrossD) {
 // Q at rest and the pair's keeper, is 0.9 d off cell 55. P's contact was deleted at the first (its gap
 // beyond d) while Q's, a split twin, pushed. At the second a merge let P take over Q's history, force
 // included, at P's open gap: the force was released at once with Q's spring energy and more, and the
-// pair split and merged again at every re-detection while P's gap swung about d: -455 J/m on that run
-// (session 18). Where the two gaps differ by more than d the pair stays two contacts; Q keeps its force.
+// pair split and merged again at every re-detection while P's gap swung about d: -455 J/m on that
+// run. Where the two gaps differ by more than d the pair stays two contacts; Q keeps its force.
 TEST(ContactDetection, TwinKeeperDoesNotTakeOverAForceAcrossAGapDifferenceBeyondD) {
   std::ifstream in(std::string(ARCHDEM_SOURCE_DIR) + "/tests/unit/data/twin-junction-50cm.txt");
   ASSERT_TRUE(in) << "tests/unit/data/twin-junction-50cm.txt";
@@ -696,9 +697,9 @@ TEST(ContactDetection, LengthsAddUpToTheSharedEdgeMatchingAndNonMatching) {
 
 // A closed joint under load: its faces overlap by kn-overlaps of order d (soft cell joints under the
 // platen: 1.3 d). The lengths must still add up to the joint length once, at any overlap a contact
-// has: until session 14 the other face covered A's edge only within d of its line, so past d every
-// edge counted whole on both sides (the joint twice as stiff), and a joint swinging across d doubled
-// and halved its contacts' lengths with the vibration (docs/theory-contacts.md section 3).
+// has: were the other face to cover A's edge only within d of its line, past d every edge would
+// count whole on both sides (the joint twice as stiff), and a joint swinging across d would double
+// and halve its contacts' lengths with the vibration (docs/theory-contacts.md section 3).
 TEST(ContactDetection, LengthsAddUpToTheJointLengthWhenItsFacesOverlapByMoreThanD) {
   const double d = 0.01;
   for (double ov : {0.5, 0.95, 1.2, 2.0}) {
@@ -717,9 +718,9 @@ TEST(ContactDetection, LengthsAddUpToTheJointLengthWhenItsFacesOverlapByMoreThan
 }
 
 // A closed joint pressed deeper than the query radius reached: soft cell joints under the platen
-// overlap by their kn-overlap, 3.5 d on model 3 at 75 cm. Until session 17 the corner search reached
-// B's edges within 3 d only, so past about 3 d a corner lost its contact or its facing edge, and the
-// joint its length and its spring energy (-300 J/m on that run). Pressed in by d/4 per detection (the
+// overlap by their kn-overlap, 3.5 d on model 3 at 75 cm. A corner search reaching B's edges within
+// 3 d only would, past about 3 d, lose a corner's contact or its facing edge, and the joint its
+// length and its spring energy (-300 J/m on that run). Pressed in by d/4 per detection (the
 // remap distance), every contact is kept and the lengths still add up to the joint length once.
 TEST(ContactDetection, DeepJointKeepsItsContactsAndLengthBeyondTheQueryRadius) {
   const double d = 0.01;
@@ -750,10 +751,10 @@ TEST(ContactDetection, DeepJointKeepsItsContactsAndLengthBeyondTheQueryRadius) {
 // parallel (B tilted by 0.04 rad, its face from 2 d outside A's to 2 d inside at the ends, gridpoints not
 // matching) is pressed in by 0.01 d per detection up to 1 d. Every kept contact's length may change per
 // detection only by as much as the ends of its in-contact intervals move: the press over the faces' slope,
-// 0.01 d / 0.04, for each of its two half-edges. Until session 16 each length was a sum of binary tests
-// (the other face's edge within a band, a neighbour within d, a midpoint within d) and jumped by a quarter
-// of an edge (3-9 cm here) whenever one flipped: a vibrating joint at such a threshold doubled and halved
-// its stiffness and pumped energy into itself (sessions 14-15).
+// 0.01 d / 0.04, for each of its two half-edges. A length that is a sum of binary tests (the other
+// face's edge within a band, a neighbour within d, a midpoint within d) jumps by a quarter of an edge
+// (3-9 cm here) whenever one flips: a vibrating joint at such a threshold doubles and halves its
+// stiffness and pumps energy into itself.
 TEST(ContactDetection, LengthsChangeContinuouslyAsATiltedJointIsPressedIn) {
   const double d = 0.01, tilt = 0.04, step = 0.01 * d;
   Model m = empty_model(d);
@@ -801,7 +802,7 @@ TEST(ContactDetection, LengthsChangeContinuouslyAsATiltedJointIsPressedIn) {
 
 // A contact that appears during the run already overlapping B (its corner's nearest feature of B
 // changed, or B was reached unseen) starts force-free: with gap_ref = 0 it pushed with kn (overlap) L in
-// its first step, spring energy from nothing (1.5 kJ/m in one contact of model 2 at 20 cm, session 15).
+// its first step, spring energy from nothing (1.5 kJ/m in one contact of model 2 at 20 cm).
 // It resists further closing at once, and once it has let go it pushes from contact again.
 TEST(ContactDetection, ContactBornOverlappingStartsForceFreeAndPushesFromContactAfterItOpens) {
   const double d = 0.01;
@@ -1085,8 +1086,7 @@ TEST(ContactDetection, LoneCornerThatClosesBetweenDetectionsPushes) {
   // The same square detected with its arc 0.51 d above the face (corner point 0.1 d; apart: no
   // force), then moved 0.6 d down without a re-detection (within the remap distance of two blocks
   // moving towards each other): the arc is 0.09 d into B and must push with kn * overlap * L at once.
-  // With length 0 for a lone corner that was apart at the detection (the defect fixed in session 3)
-  // it sank in with no force.
+  // With length 0 for a lone corner that was apart at the detection it would sink in with no force.
   const double d = 0.01, s = 0.2 / std::sqrt(2.0), lift = 0.1 * d, sink = 0.6 * d;
   Model m = empty_model(d);
   const Index B = add_block(m, rect(0, 0, 1, 1));
