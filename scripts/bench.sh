@@ -40,7 +40,7 @@ import json, sys
 s = json.load(open(sys.argv[1])); np = int(sys.argv[2]); same = sys.argv[3]
 p = s["phase_seconds"]; t = sum(p.values()); steps = s["steps"]
 ent = s["gridpoints"] + s["zones"] + s["contacts"]
-comm = (p.get("halo-forward", 0) + p.get("halo-reverse", 0) + p.get("reductions", 0)) / t
+comm = (p.get("halo-forward", 0) + p.get("reductions", 0)) / t
 rss = sum(int(open(f).read().split()[-1]) for f in sys.argv[4:]) * 1024
 print(f"  archdem-mpi np {np}: {steps / t:.1f} steps/s, entity-updates/s/core {ent * steps / t / np:.3e}, "
       f"communication share {100 * comm:.1f}%, peak RSS {rss / s['zones']:.0f} B/zone (all ranks){same}")

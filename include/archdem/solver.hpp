@@ -14,8 +14,10 @@
 
 namespace archdem {
 
-enum Phase { kPhaseHaloForward, kPhaseZones, kPhaseContacts, kPhaseReverse, kPhaseIntegrate,
-             kPhaseReduce, kPhaseDetect, kPhaseCount };
+struct EndOfStepMax;  // src/solver/end_of_step_max.hpp
+
+enum Phase { kPhaseHaloForward, kPhaseZones, kPhaseContacts, kPhaseIntegrate, kPhaseReduce, kPhaseDetect,
+             kPhaseCount };
 const char* phase_name(int p);
 
 struct StageResult {
@@ -143,7 +145,20 @@ class Solver {
   std::function<bool(const StageSpec&, std::int64_t k)> at_check;
 
  private:
+  // The phases of step(), in order.
+  std::span<double> clear_forces(bool measure);  // returns the force magnitudes to fill (measure steps)
+  void zone_forces(std::span<double> fmag);
+  void contact_geometry_and_forces(std::span<double> fmag);
   void compute_ratio_and_alpha(bool measure);
+  MotionStats integrate_step();
+  void measure_owned_motion(MotionStats& motion) const;
+  bool accumulate_remap_motion();
+  EndOfStepMax end_of_step_max(bool measure, const MotionStats& motion, bool remap_due);
+  void finish_ratio(const EndOfStepMax& eos);
+  void redetect();
+  // A parallel run sums the kinetic energy of a measure step exactly (a serial one takes integrate's).
+  bool exact_kinetic_energy(bool measure) const { return hooks_.owns_gridpoint && measure; }
+  double kinetic_term(std::size_t i) const;
   // Loading stages, at every ratio check: the raw and smoothed load, the peak; returns the travel.
   double sample_load(const StageSpec& s);
   void update_timestep();

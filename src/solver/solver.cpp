@@ -10,6 +10,7 @@
 #include "archdem/contact_detection.hpp"
 #include "archdem/kernels.hpp"
 #include "archdem/zone_law.hpp"
+#include "solver/end_of_step_max.hpp"
 
 namespace archdem {
 
@@ -41,8 +42,8 @@ struct PhaseTimer {
 }  // namespace
 
 const char* phase_name(int p) {
-  static const char* names[] = {"halo-forward", "zones", "contacts", "halo-reverse",
-                                "integrate", "reductions", "detection"};
+  static const char* names[] = {"halo-forward", "zones", "contacts", "integrate", "reductions", "detection"};
+  static_assert(sizeof(names) / sizeof(names[0]) == kPhaseCount);
   return names[p];
 }
 
@@ -329,29 +330,16 @@ void Solver::check_motion(double max_move, Index gp, double worst) {
   throw RunError(os.str());
 }
 
+// The phases of a step, in order; each is one call, timed by the phase it belongs to.
 void Solver::step(bool measure) {
-  Gridpoints& p = m_.gp;
-  const std::size_t n = p.size();
-  std::fill(p.fx.begin(), p.fx.end(), 0.0);
-  std::fill(p.fy.begin(), p.fy.end(), 0.0);
-  std::span<double> fmag;
-  if (measure) {
-    std::fill(fmag_.begin(), fmag_.end(), 0.0);
-    fmag = fmag_;
-  }
+  const std::span<double> fmag = clear_forces(measure);
   {
     PhaseTimer t{phase_s_[kPhaseZones]};
-    zone_stress_and_forces(m_, dt_, fmag, c_.params.zone_formulation, zone_scratch_);
-    fz_x_.assign(p.fx.begin(), p.fx.end());  // the zones' share, for the energy budget
-    fz_y_.assign(p.fy.begin(), p.fy.end());
+    zone_forces(fmag);
   }
   {
     PhaseTimer t{phase_s_[kPhaseContacts]};
-    update_contact_geometry(m_, travel_);
-    // Zero after every flush; a re-detection (which changes the contacts) comes right after one.
-    contact_slip_.resize(m_.contacts.size(), 0.0);
-    contact_release_.resize(m_.contacts.size(), 0.0);
-    contact_forces(m_, dt_, fmag, contact_slip_, contact_release_);
+    contact_geometry_and_forces(fmag);
   }
   {
     PhaseTimer t{phase_s_[kPhaseIntegrate]};
@@ -361,14 +349,10 @@ void Solver::step(bool measure) {
     PhaseTimer t{phase_s_[kPhaseReduce]};
     compute_ratio_and_alpha(measure);
   }
-  MotionStats st;
+  MotionStats motion;
   {
     PhaseTimer t{phase_s_[kPhaseIntegrate]};
-    const bool local = c_.params.damping == DampingKind::Local;
-    const double alpha = local ? 0.0 : alpha_, local_alpha = local ? c_.params.local_damping : 0.0;
-    work_.assign_if_resized(n);
-    const StepWork work{fz_x_.data(), fz_y_.data(), gravity_mass_.data(), m_.gravity_x, m_.gravity_y, &work_};
-    st = integrate(m_, inertial_mass_, dt_, alpha, local_alpha, &work);
+    motion = integrate_step();
   }
   if (hooks_.halo_forward) {
     // Right after integration, so that ghosts are exact for the remap trigger, for detection and for
@@ -376,20 +360,81 @@ void Solver::step(bool measure) {
     PhaseTimer t{phase_s_[kPhaseHaloForward]};
     hooks_.halo_forward(m_);
   }
-  if (hooks_.owns_gridpoint) {
-    // Ghost motion before the exchange was not physics: judge and measure owned gridpoints only.
-    st.max_step_move = 0;
-    st.max_step_move_gp = -1;
-    for (std::size_t i = 0; i < n; ++i) {
-      if (!owned(i)) continue;
-      const double move = std::max(std::abs(p.vx[i]), std::abs(p.vy[i])) * dt_;
-      if (!(move <= st.max_step_move)) {
-        st.max_step_move = std::isnan(move) ? std::numeric_limits<double>::infinity() : move;
-        st.max_step_move_gp = static_cast<Index>(i);
-      }
+  if (hooks_.owns_gridpoint) measure_owned_motion(motion);
+  const bool remap_due = accumulate_remap_motion();
+  ke_ = motion.ke;
+  bool remap;
+  {
+    PhaseTimer t{phase_s_[kPhaseReduce]};
+    const EndOfStepMax eos = end_of_step_max(measure, motion, remap_due);
+    check_motion(motion.max_step_move, motion.max_step_move_gp, eos.instability);
+    remap = eos.remap > 0;
+    damping_bound_ = {eos.damping_bound[0], eos.damping_bound[1]};
+    // The largest move, Euclidean bound of the maximum-norm one: the same on every rank, so contacts
+    // sleep at the same steps on any partition.
+    travel_ += std::sqrt(2.0) * eos.max_move;
+    if (measure) finish_ratio(eos);
+  }
+  ++step_;
+  time_ += dt_;
+  if (remap) {
+    PhaseTimer t{phase_s_[kPhaseDetect]};
+    redetect();
+  }
+}
+
+// Forces zeroed; on measure steps the per-gridpoint force magnitudes too, which the kernels then add to.
+std::span<double> Solver::clear_forces(bool measure) {
+  Gridpoints& p = m_.gp;
+  std::fill(p.fx.begin(), p.fx.end(), 0.0);
+  std::fill(p.fy.begin(), p.fy.end(), 0.0);
+  if (!measure) return {};
+  std::fill(fmag_.begin(), fmag_.end(), 0.0);
+  return fmag_;
+}
+
+void Solver::zone_forces(std::span<double> fmag) {
+  const Gridpoints& p = m_.gp;
+  zone_stress_and_forces(m_, dt_, fmag, c_.params.zone_formulation, zone_scratch_);
+  fz_x_.assign(p.fx.begin(), p.fx.end());  // the zones' share, for the energy budget
+  fz_y_.assign(p.fy.begin(), p.fy.end());
+}
+
+void Solver::contact_geometry_and_forces(std::span<double> fmag) {
+  update_contact_geometry(m_, travel_);
+  // Zero after every flush; a re-detection (which changes the contacts) comes right after one.
+  contact_slip_.resize(m_.contacts.size(), 0.0);
+  contact_release_.resize(m_.contacts.size(), 0.0);
+  contact_forces(m_, dt_, fmag, contact_slip_, contact_release_);
+}
+
+MotionStats Solver::integrate_step() {
+  const bool local = c_.params.damping == DampingKind::Local;
+  const double alpha = local ? 0.0 : alpha_, local_alpha = local ? c_.params.local_damping : 0.0;
+  work_.assign_if_resized(m_.gp.size());
+  const StepWork work{fz_x_.data(), fz_y_.data(), gravity_mass_.data(), m_.gravity_x, m_.gravity_y, &work_};
+  return integrate(m_, inertial_mass_, dt_, alpha, local_alpha, &work);
+}
+
+// Ghost motion before the exchange was not physics: the largest move of an owned gridpoint only.
+void Solver::measure_owned_motion(MotionStats& st) const {
+  const Gridpoints& p = m_.gp;
+  st.max_step_move = 0;
+  st.max_step_move_gp = -1;
+  for (std::size_t i = 0; i < p.size(); ++i) {
+    if (!owned(i)) continue;
+    const double move = std::max(std::abs(p.vx[i]), std::abs(p.vy[i])) * dt_;
+    if (!(move <= st.max_step_move)) {
+      st.max_step_move = std::isnan(move) ? std::numeric_limits<double>::infinity() : move;
+      st.max_step_move_gp = static_cast<Index>(i);
     }
   }
-  // Remap trigger (eq 6): accumulated largest corner motion per block.
+}
+
+// Remap trigger (eq 6): each block's largest corner motion accumulates; true once one exceeds
+// remap_fraction x the rounding length.
+bool Solver::accumulate_remap_motion() {
+  const Gridpoints& p = m_.gp;
   bool remap = false;
   const double limit = c_.params.remap_fraction * m_.rounding;
   for (std::size_t b = 0; b < m_.blocks.size(); ++b) {
@@ -401,71 +446,77 @@ void Solver::step(bool measure) {
     uacc_[b] += mx * dt_;
     remap = remap || uacc_[b] > limit;
   }
-  ke_ = st.ke;
-  const bool exact_ke = hooks_.owns_gridpoint && measure;
-  auto ke_term = [&](std::size_t i) { return 0.5 * inertial_mass_[i] * (p.vx[i] * p.vx[i] + p.vy[i] * p.vy[i]); };
-  double flag;
-  {
-    // The end-of-step max, the one collective of this part of the step: instability, remap flag, the
-    // damping terms' maxima (next step's bound), and on measure steps the ratio's and kinetic energy's
-    // maxima (docs/parallel.md, "Reductions per step").
-    PhaseTimer t{phase_s_[kPhaseReduce]};
-    if (exact_ke)
-      for (std::size_t i = 0; i < n; ++i)
-        if (owned(i)) measure_sums_.observe(2, ke_term(i));
-    double mx[9] = {instability_measure(st.max_step_move, st.max_step_move_gp), remap ? 1.0 : 0.0,
-                    damping_bound_[0], damping_bound_[1], st.max_step_move, fmax_, measure_sums_.local_max(0),
-                    measure_sums_.local_max(1), measure_sums_.local_max(2)};
-    comm_.max(std::span<double>(mx, measure ? 9 : 5));
-    check_motion(st.max_step_move, st.max_step_move_gp, mx[0]);
-    flag = mx[1];
-    damping_bound_ = {mx[2], mx[3]};
-    // The largest move, Euclidean bound of the maximum-norm one: the same on every rank, so contacts
-    // sleep at the same steps on any partition.
-    travel_ += std::sqrt(2.0) * mx[4];
-    if (measure) {
-      // Pass 2 of the ratio and kinetic-energy sums (forces and fmag_ are as before integration).
-      measure_sums_.scale_from_max(std::span<const double>(mx + 6, 3));
-      for (std::size_t i = 0; i < n; ++i) {
-        if (!owned(i)) continue;
-        if (p.fix[i] != kFixXY) {
-          measure_sums_.add(0, fmag_[i]);
-          measure_sums_.add(1, 1.0);
-        }
-        if (exact_ke) measure_sums_.add(2, ke_term(i));
-      }
-      double out[3];
-      // The energy budget's integers ride on the same collective (checkpoints are taken at ratio
-      // checks: the totals are whole there).
-      std::int64_t ev[kEnergyWords];
-      energy_local(ev);
-      measure_sums_.finish(comm_, out, ev);
-      energy_apply(ev);
-      const double typical = out[1] > 0 ? out[0] / out[1] : 0.0;
-      ratio_ = typical > 0 ? mx[5] / typical : 0.0;
-      if (exact_ke) ke_ = out[2];
-      if (!std::isfinite(ratio_)) throw RunError("unbalanced-force ratio is not finite at step " + std::to_string(step_));
+  return remap;
+}
+
+// The kinetic energy of gridpoint i, both dofs (the exact sum of a parallel measure step).
+double Solver::kinetic_term(std::size_t i) const {
+  const Gridpoints& p = m_.gp;
+  return 0.5 * inertial_mass_[i] * (p.vx[i] * p.vx[i] + p.vy[i] * p.vy[i]);
+}
+
+// The end-of-step max, the one collective of this part of the step (docs/parallel.md, "Reductions
+// per step"); on parallel measure steps the kinetic energy is summed exactly and joins its maxima.
+EndOfStepMax Solver::end_of_step_max(bool measure, const MotionStats& motion, bool remap_due) {
+  if (exact_kinetic_energy(measure))
+    for (std::size_t i = 0; i < m_.gp.size(); ++i)
+      if (owned(i)) measure_sums_.observe(2, kinetic_term(i));
+  EndOfStepMax eos;
+  eos.instability = instability_measure(motion.max_step_move, motion.max_step_move_gp);
+  eos.remap = remap_due ? 1.0 : 0.0;
+  eos.damping_bound[0] = damping_bound_[0];
+  eos.damping_bound[1] = damping_bound_[1];
+  eos.max_move = motion.max_step_move;
+  eos.fmax = fmax_;
+  for (int q = 0; q < 3; ++q) eos.measure_max[q] = measure_sums_.local_max(q);
+  comm_.max(eos.span(measure));
+  return eos;
+}
+
+// Pass 2 of the ratio's and kinetic energy's sums (forces and fmag_ are as before integration), at the
+// scale of the maxima of `eos`; the unbalanced-force ratio from them.
+void Solver::finish_ratio(const EndOfStepMax& eos) {
+  const Gridpoints& p = m_.gp;
+  const bool exact_ke = exact_kinetic_energy(true);
+  measure_sums_.scale_from_max(eos.measure_max);
+  for (std::size_t i = 0; i < p.size(); ++i) {
+    if (!owned(i)) continue;
+    if (p.fix[i] != kFixXY) {
+      measure_sums_.add(0, fmag_[i]);
+      measure_sums_.add(1, 1.0);
     }
+    if (exact_ke) measure_sums_.add(2, kinetic_term(i));
   }
-  ++step_;
-  time_ += dt_;
-  if (flag > 0) {
-    PhaseTimer t{phase_s_[kPhaseDetect]};
-    flush_energy();  // the contacts and the local gridpoints may change
-    if (hooks_.before_detect) {
-      // inertial_mass_ only so that the energy budget sees the old masses at the new local indices.
-      std::vector<double>* arrays[] = {&gravity_mass_, &inertial_mass_};
-      if (hooks_.before_detect(m_, arrays)) size_gridpoint_arrays();
-    }
-    detect_contacts(m_, false);
-    if (hooks_.after_detect) hooks_.after_detect(m_);
-    contact_slip_.assign(m_.contacts.size(), 0.0);
-    contact_release_.assign(m_.contacts.size(), 0.0);
-    std::fill(uacc_.begin(), uacc_.end(), 0.0);
-    update_timestep();
-    ++remaps_;
-    observe_overlap();
+  double out[3];
+  // The energy budget's integers ride on the same collective (checkpoints are taken at ratio checks:
+  // the totals are whole there).
+  std::int64_t ev[kEnergyWords];
+  energy_local(ev);
+  measure_sums_.finish(comm_, out, ev);
+  energy_apply(ev);
+  const double typical = out[1] > 0 ? out[0] / out[1] : 0.0;
+  ratio_ = typical > 0 ? eos.fmax / typical : 0.0;
+  if (exact_ke) ke_ = out[2];
+  if (!std::isfinite(ratio_)) throw RunError("unbalanced-force ratio is not finite at step " + std::to_string(step_));
+}
+
+// Re-detection after the remap trigger: the budget flushed, the local model possibly replaced (a
+// parallel run's repartition), the contacts detected again, the time step from the new contacts.
+void Solver::redetect() {
+  flush_energy();  // the contacts and the local gridpoints may change
+  if (hooks_.before_detect) {
+    // inertial_mass_ only so that the energy budget sees the old masses at the new local indices.
+    std::vector<double>* arrays[] = {&gravity_mass_, &inertial_mass_};
+    if (hooks_.before_detect(m_, arrays)) size_gridpoint_arrays();
   }
+  detect_contacts(m_, false);
+  if (hooks_.after_detect) hooks_.after_detect(m_);
+  contact_slip_.assign(m_.contacts.size(), 0.0);
+  contact_release_.assign(m_.contacts.size(), 0.0);
+  std::fill(uacc_.begin(), uacc_.end(), 0.0);
+  update_timestep();
+  ++remaps_;
+  observe_overlap();
 }
 
 void Solver::observe_overlap() {
