@@ -9,8 +9,12 @@
 
 #include "archdem/case.hpp"
 #include "archdem/communicator.hpp"
+#include "archdem/damping_servo.hpp"
 #include "archdem/energy.hpp"
+#include "archdem/energy_budget.hpp"
 #include "archdem/kernels.hpp"
+#include "archdem/load_monitor.hpp"
+#include "archdem/overlap_stats.hpp"
 
 namespace archdem {
 
@@ -61,7 +65,7 @@ struct SolverState {
   // step's damping sums (docs/parallel.md, "Reductions per step"). 0: none (the first step re-sums).
   std::array<double, 2> damping_bound{};
   // Upper bound of the adaptive damping coefficient after the first equilibrium: 2 omega_1, critical
-  // damping of the fundamental mode (Solver::damping_cap); 0 before it is known.
+  // damping of the fundamental mode (Solver::alpha_cap); 0 before it is known.
   double alpha_cap = 0;
   // Sum over steps of sqrt(2) x the largest maximum-norm move of a gridpoint: a bound on any gridpoint's
   // displacement between two steps, the clock of sleeping open contacts (update_contact_geometry), m.
@@ -96,22 +100,23 @@ class Solver {
   double time() const { return time_; }
   std::int64_t steps() const { return step_; }
   double ratio() const { return ratio_; }
-  double alpha() const { return alpha_; }
+  double alpha() const { return damping_.alpha; }
   // The adaptive damping's upper bound 2 omega_1 (1/s) set at the end of the first equilibrium stage
   // from Rayleigh's quotient of the self-weight deflection; 0 until then (docs/theory.md, "Damping").
-  double alpha_cap() const { return alpha_cap_; }
+  double alpha_cap() const { return damping_.cap; }
   double kinetic_energy() const { return ke_; }
   // The energy budget (docs/theory.md, "Energy"), J/m per unit width: the total of a channel since
   // energy_from_step(), summed over ranks at the last ratio check or history record (collective
   // flush_energy() brings it up to date). Stored energies are in the histories (energy_store_name).
   // NaN once a term went beyond the fixed-point range (energy_from_step() is then -1).
   double energy_total(int channel) const;
-  std::int64_t energy_from_step() const { return energy_.empty() ? step_ : energy_[1]; }
+  std::int64_t energy_from_step() const { return energy_.from_step(step_); }
   void flush_energy();  // collective
   // The budget at the last history record, by name (J/m): the channels, the stored energies, and
   // zone_dissipated (zone work - zone strain energy: plastic work), contact_generated (contact strain
   // energy + slip + release - contact work: what the contact model created, by re-detections and
-  // length changes, or lost at contacts that closed between two steps; 0 for a conservative model) and balance_error (supplied - absorbed - kinetic; round-off).
+  // length changes, or lost at contacts that closed between two steps; 0 for a conservative model)
+  // and balance_error (supplied - absorbed - kinetic; round-off).
   // Meaningful as a balance when energy_from_step() is 0 (a run restarted from a checkpoint written
   // before the budget existed counts from the restart, its stored energies from the start).
   std::vector<std::pair<std::string, double>> energy_budget() const;
@@ -121,23 +126,23 @@ class Solver {
   // Deepest contact overlap (-gap, m) seen at the re-detections since the run (or its restart) began,
   // and the step: the contact geometry assumes overlaps below the rounding length d (a rounded
   // corner sunk deeper can reach past B's rounded corner). Observation only: the run is unchanged.
-  double max_overlap() const { return max_overlap_; }
-  std::int64_t max_overlap_step() const { return max_overlap_step_; }
-  double max_overlap_at_peak() const { return max_overlap_at_peak_; }  // max_overlap() when the peak was set
+  double max_overlap() const { return overlap_.max; }
+  std::int64_t max_overlap_step() const { return overlap_.step; }
+  double max_overlap_at_peak() const { return overlap_.at_peak; }  // max_overlap() when the peak was set
   // Steps whose damping sums outgrew the last step's bound and were summed again (two more collectives).
-  std::int64_t damping_resums() const { return damping_resums_; }
+  std::int64_t damping_resums() const { return damping_.resums; }
   // Load on a group (full width, N): minus the sum of the y reactions, positive when pushing down.
   double group_load_y(const std::string& group);
   double group_displacement_y(const std::string& group);  // mean uy of the group, m
   // The load of the loading group smoothed over platen travel (exponential mean over a travel of
   // kLoadSmoothFraction of the stage's displacement limit, docs/theory.md "Peak load"): single-sample
   // spikes of the contact chatter do not set the peak or the load-drop stop. N, full width.
-  double smoothed_load() const { return load_smooth_; }
-  double load() const { return load_raw_; }  // raw load of the latest check of a loading stage, N
+  double smoothed_load() const { return load_.smooth; }
+  double load() const { return load_.raw; }  // raw load of the latest check of a loading stage, N
   // Peak of smoothed_load() in the current loading stage, and the largest raw sample.
-  double peak_load() const { return peak_load_; }
-  double peak_load_raw() const { return peak_raw_; }
-  double displacement_at_peak() const { return disp_at_peak_; }
+  double peak_load() const { return load_.peak; }
+  double peak_load_raw() const { return load_.peak_raw; }
+  double displacement_at_peak() const { return load_.travel_at_peak; }
   std::function<void(const StageSpec&, const Solver&)> progress;  // called at every ratio check
   // Called (on every rank) after the stop criteria of every ratio check at stage step k with
   // k % ratio_interval == 0 that did not end the stage; returning true interrupts the stage at once
@@ -150,6 +155,7 @@ class Solver {
   void zone_forces(std::span<double> fmag);
   void contact_geometry_and_forces(std::span<double> fmag);
   void compute_ratio_and_alpha(bool measure);
+  void ratio_pass1();
   MotionStats integrate_step();
   void measure_owned_motion(MotionStats& motion) const;
   bool accumulate_remap_motion();
@@ -159,11 +165,19 @@ class Solver {
   // A parallel run sums the kinetic energy of a measure step exactly (a serial one takes integrate's).
   bool exact_kinetic_energy(bool measure) const { return hooks_.owns_gridpoint && measure; }
   double kinetic_term(std::size_t i) const;
+
+  // Stages.
+  const GridpointGroup* start_stage(const StageSpec& s, bool resume);  // returns the loading group
+  // The stop criteria of a ratio check; true when the stage ends (r.reached, r.stop_reason set).
+  bool stage_check(const StageSpec& s, StageResult& r);
   // Loading stages, at every ratio check: the raw and smoothed load, the peak; returns the travel.
   double sample_load(const StageSpec& s);
+  void hold_platen(const GridpointGroup& load);
+
   void update_timestep();
   void record_histories();
   void record_energy_histories();  // collective, called by record_histories
+  void add_missing_energy_histories();  // restart from a checkpoint written before the budget existed
   // Instability guard: `worst` is the maximum over ranks of instability_measure (end-of-step max).
   double instability_measure(double max_move, Index gp) const;
   void check_motion(double max_move, Index gp, double worst);
@@ -171,6 +185,7 @@ class Solver {
   // From a mask refreshed whenever the local model changes (size_gridpoint_arrays): the hot loops
   // must not call a std::function per gridpoint.
   bool owned(std::size_t i) const { return owned_mask_.empty() || owned_mask_[i] != 0; }
+  std::span<const std::uint8_t> owned_span() const { return owned_mask_; }
   void check_materials() const;
   // f(member of the solver, member of SolverState) for every restartable scalar and the histories:
   // one list for state() and the restart constructor (solver.cpp).
@@ -183,40 +198,25 @@ class Solver {
   SolverHooks hooks_;
   std::vector<double> gravity_mass_, inertial_mass_, stiffness_, fmag_, uacc_;
   std::vector<std::uint8_t> owned_mask_;  // empty: every gridpoint is owned (serial)
-  std::vector<double> term_a_, term_b_;    // per-gridpoint terms of the damping sums (one evaluation)
-  ZoneScratch zone_scratch_;               // work arrays of the zone kernel (nodal mixed discretization)
+  ZoneScratch zone_scratch_;              // work arrays of the zone kernel (nodal mixed discretization)
   std::vector<double> unstable_move_;  // per gridpoint: a move per step beyond this is an instability
-  double dt_ = 0, time_ = 0, alpha_ = 0, ratio_ = 1, ke_ = 0, alpha_cap_ = 0, travel_ = 0;
-  void set_damping_cap();  // collective: alpha_cap_ = 2 omega_1 from the current (self-weight) deflection
+  double dt_ = 0, time_ = 0, ratio_ = 1, ke_ = 0, travel_ = 0;
   std::int64_t step_ = 0, remaps_ = 0;
-  double max_overlap_ = 0, max_overlap_at_peak_ = 0;
-  std::int64_t max_overlap_step_ = -1;
-  void observe_overlap();  // collective (one max): max_overlap_ after a detection
-  double peak_load_ = 0, disp_at_peak_ = 0, drop_since_ = -1, peak_raw_ = 0;
-  double load_smooth_ = 0, load_smooth_at_ = -1, load_raw_ = 0;
   std::vector<History> histories_;
   std::array<double, kPhaseCount> phase_s_{};
-  // Fused reductions (docs/parallel.md, "Reductions per step"): the damping sums' scale from the last
-  // step's maxima; on measure steps the local parts of the ratio (largest unbalanced force, typical
-  // force sum and count) wait for the end of the step, where they join the kinetic energy.
-  std::array<double, 2> damping_bound_{};
+  // The stage policies (their own units): the damping servo, the loading stage's load and its drop
+  // stop, the energy budget, the overlap statistics.
+  DampingServo damping_;
+  LoadMonitor load_;
+  LoadDropStop load_drop_;
+  EnergyBudget energy_;
+  OverlapStats overlap_;
+  // The unbalanced-force ratio (docs/parallel.md, "Reductions per step"): on measure steps the local
+  // parts (largest unbalanced force, typical force sum and count) wait for the end of the step, where
+  // they join the kinetic energy.
   double fmax_ = 0;
-  std::int64_t damping_resums_ = 0;
   ExactSum measure_sums_{3};  // typical force, count, kinetic energy
-  // The energy budget: the interval's per-gridpoint and per-contact sums (flushed into the integer
-  // partials at every ratio check, history record and re-detection: the same steps on any partition and
-  // across restarts), the step's zone forces; energy_ as in SolverState::energy.
-  GridpointWork work_;
-  std::vector<double> contact_slip_, contact_release_;
-  EnergyPartials energy_partial_;
-  std::vector<std::int64_t> energy_;
-  double energy_scale_ = 0;  // 2^energy_[0]: fixed-point units per J/m
-  std::vector<double> fz_x_, fz_y_;
-  void start_energy_budget();  // collective: the scale from the model, totals zero from this step
-  static constexpr int kEnergyWords = kEnergyChannels + 1;  // the channels and the out-of-range count
-  void energy_local(std::int64_t* words);       // this rank's integers of the interval
-  void energy_apply(const std::int64_t* words);  // their sums over ranks into the totals
-  std::span<const std::uint8_t> owned_span() const { return owned_mask_; }
+  std::vector<double> fz_x_, fz_y_;  // the step's zone forces (the energy budget's zone work)
 };
 
 }  // namespace archdem

@@ -15,24 +15,6 @@
 namespace archdem {
 
 namespace {
-// Servo of the adaptive damping (docs/theory.md, "Damping"): target share of damping power in the
-// rate of change of kinetic energy, gain per step, and the floor of alpha in units of 1/dt.
-constexpr double kAutoDampingShare = 1.0;
-constexpr double kAutoDampingGain = 1.02;
-constexpr double kAutoDampingFloor = 1e-4;
-constexpr double kAutoDampingStart = 0.19;
-// The load-drop stop is armed only after the loaded group has travelled this share of the stage's
-// displacement limit: the velocity jump at the start of loading gives a short load spike whose decay
-// is not a collapse.
-constexpr double kLoadDropMinTravel = 0.05;
-// ... and it fires only once the load has stayed below the threshold over this share of the limit
-// (0.8 mm of a 40 mm limit): single downward spikes of the contact chatter last far less.
-constexpr double kLoadDropPersistTravel = 0.02;
-// The load used for the peak and the load-drop stop is an exponential mean over this share of the
-// displacement limit (0.1 mm of a 40 mm limit): the chatter spikes of the platen reaction last under a
-// micrometre of travel (one history sample) and would otherwise set the peak (Voronoi fills: spikes
-// of +25 % over the curve); the curve itself changes little over 0.1 mm near the peak.
-constexpr double kLoadSmoothFraction = 0.0025;
 using Clock = std::chrono::steady_clock;
 struct PhaseTimer {
   double& acc;
@@ -73,12 +55,13 @@ Solver::Solver(CaseSpec& c, Communicator& comm, SolverHooks hooks, const SolverS
   uacc_ = st.uacc;
   for_each_state_field(*this, st, [](auto& member, const auto& saved) { member = saved; });
   if (hooks_.after_detect) hooks_.after_detect(m_);
-  if (energy_.size() == 2 + 2 * kEnergyChannels) {
-    energy_scale_ = std::ldexp(1.0, static_cast<int>(energy_[0]));
-  } else {
-    start_energy_budget();  // an older checkpoint: the budget counts from here (energy_from_step)
-  }
-  // The histories of an older checkpoint lack the energy ones: NaN for the records before.
+  // An older checkpoint without the budget: it counts from here (energy_from_step).
+  if (!energy_.resume()) energy_.start(m_, gravity_mass_, owned_span(), step_, comm_);
+  add_missing_energy_histories();
+}
+
+// The histories of an older checkpoint lack the energy ones: NaN for the records before.
+void Solver::add_missing_energy_histories() {
   const std::size_t records = histories_.empty() ? 0 : histories_[0].values.size();
   auto ensure = [&](const char* name) {
     for (const History& h : histories_)
@@ -101,27 +84,28 @@ SolverState Solver::state() const {
 // THE list of the solver's restartable values besides the per-gridpoint and per-block arrays (which
 // the restart constructor checks against the model): f(solver member, SolverState member). state()
 // and the restart constructor both go through it, so a value cannot be saved without being restored
-// (session 4: the smoothed-load filter and the raw maximum were saved but not restored).
+// (a value in one list only would restart from its initial value, and the run would diverge from the
+// uninterrupted one).
 template <class Self, class State, class F>
 void Solver::for_each_state_field(Self& sv, State& st, F&& f) {
   f(sv.step_, st.step);
   f(sv.remaps_, st.remaps);
   f(sv.time_, st.time);
   f(sv.dt_, st.dt);
-  f(sv.alpha_, st.alpha);
+  f(sv.damping_.alpha, st.alpha);
   f(sv.ratio_, st.ratio);
   f(sv.ke_, st.ke);
-  f(sv.peak_load_, st.peak_load);
-  f(sv.disp_at_peak_, st.disp_at_peak);
-  f(sv.drop_since_, st.drop_since);
-  f(sv.load_smooth_, st.load_smooth);
-  f(sv.load_smooth_at_, st.load_smooth_at);
-  f(sv.peak_raw_, st.peak_raw);
-  f(sv.damping_bound_, st.damping_bound);
-  f(sv.alpha_cap_, st.alpha_cap);
+  f(sv.load_.peak, st.peak_load);
+  f(sv.load_.travel_at_peak, st.disp_at_peak);
+  f(sv.load_drop_.since, st.drop_since);
+  f(sv.load_.smooth, st.load_smooth);
+  f(sv.load_.smooth_at, st.load_smooth_at);
+  f(sv.load_.peak_raw, st.peak_raw);
+  f(sv.damping_.bound, st.damping_bound);
+  f(sv.damping_.cap, st.alpha_cap);
   f(sv.travel_, st.travel);
   f(sv.histories_, st.histories);
-  f(sv.energy_, st.energy);
+  f(sv.energy_.words, st.energy);
 }
 
 void Solver::initialise() {
@@ -136,11 +120,8 @@ void Solver::initialise() {
     if (hooks_.after_detect) hooks_.after_detect(m_);
   }
   update_timestep();
-  // The servo starts overdamped (alpha dt = 0.19): a load switched on at rest (gravity) would otherwise
-  // overshoot its static response by up to 2x while alpha climbs, and crack joints that the static
-  // state does not crack. The servo brings alpha down to its level within a few hundred steps.
-  alpha_ = kAutoDampingStart / dt_;
-  start_energy_budget();
+  damping_.start(dt_);
+  energy_.start(m_, gravity_mass_, owned_span(), step_, comm_);
   histories_.clear();
   histories_.push_back({"step", {}});
   histories_.push_back({"time", {}});
@@ -149,95 +130,9 @@ void Solver::initialise() {
   for (int k = 0; k < kEnergyStores; ++k) histories_.push_back({energy_store_name(k), {}});
 }
 
-// The fixed-point scale of the energy budget: a power of two that puts E_ref, a generous bound of the
-// energies of a step (the largest nodal weight or load times the gridpoint count times the model's
-// diagonal, or, without loads, 1e-6 of the largest zone's E x area per gridpoint, the energy of a 0.1 %
-// strain), at 2^60 units. Then a gridpoint's work in one step is resolved to 2^-60 E_ref. Resolution
-// matters because the terms of a run coming to rest shrink below any grid, and rounding drops them
-// with a bias (the damping's are all positive): at 2^-52 E_ref the elastic column's budget closed to
-// 6e-9 of the work, at 2^-60 to 4e-13. A rank's integer partial of one ratio-check interval can hold
-// 2 E_ref (beyond, or for a single term beyond 2^61 units, flush_energy marks the budget unknown), the
-// totals any amount (two words).
-// Global maxima and integer counts: the same scale on every rank and for every partition.
-void Solver::start_energy_budget() {
-  const Gridpoints& p = m_.gp;
-  const double g = std::hypot(m_.gravity_x, m_.gravity_y);
-  const double inf = std::numeric_limits<double>::infinity();
-  double mx[6] = {0.0, 0.0, -inf, -inf, -inf, -inf};  // weight or load, E x area, x, -x, y, -y
-  std::int64_t count = 0;
-  for (std::size_t i = 0; i < p.size(); ++i) {
-    if (!owned(i)) continue;
-    ++count;
-    mx[0] = std::max(mx[0], gravity_mass_[i] * g + std::abs(p.fx_load[i]) + std::abs(p.fy_load[i]));
-    mx[2] = std::max(mx[2], p.x[i]);
-    mx[3] = std::max(mx[3], -p.x[i]);
-    mx[4] = std::max(mx[4], p.y[i]);
-    mx[5] = std::max(mx[5], -p.y[i]);
-  }
-  for (std::size_t e = 0; e < m_.zones.size(); ++e)
-    mx[1] = std::max(mx[1], m_.zone_materials[m_.zones.material[e]].young * std::abs(m_.zones.area0[e]));
-  comm_.max(std::span<double>(mx, 6));
-  comm_.sum(std::span<std::int64_t>(&count, 1));
-  const double diag = count > 0 ? std::hypot(mx[2] + mx[3], mx[4] + mx[5]) : 0.0;
-  const double n = static_cast<double>(std::max<std::int64_t>(count, 1));
-  double e_ref = std::max(mx[0] * n * diag, 1e-6 * mx[1] * n);
-  if (!(e_ref > 0) || !std::isfinite(e_ref)) e_ref = 1.0;
-  const std::int64_t exponent = 60 - std::ilogb(e_ref);
-  energy_.assign(2 + 2 * kEnergyChannels, 0);
-  energy_[0] = exponent;
-  energy_[1] = step_;
-  energy_scale_ = std::ldexp(1.0, static_cast<int>(exponent));
-  energy_partial_ = {};
-}
+void Solver::flush_energy() { energy_.flush(m_.contacts, owned_span(), comm_); }
 
-// Totals as high and low words: total = hi 2^40 + lo, |lo| < 2^40 after each flush, so neither word can
-// overflow in any run.
-namespace {
-constexpr int kEnergyLowBits = 40;
-}
-
-void Solver::flush_energy() {
-  std::int64_t v[kEnergyWords];
-  energy_local(v);
-  comm_.sum(std::span<std::int64_t>(v, kEnergyWords));
-  energy_apply(v);
-}
-
-// This rank's integers of the interval (the channels, then the out-of-range count); sums reset.
-void Solver::energy_local(std::int64_t* v) {
-  flush_gridpoint_work(work_, owned_span(), energy_scale_, energy_partial_);
-  flush_contact_work(m_.contacts, contact_slip_, contact_release_, owned_span(), energy_scale_, energy_partial_);
-  for (int k = 0; k < kEnergyChannels; ++k) v[k] = energy_partial_.v[k];
-  v[kEnergyChannels] = energy_partial_.out_of_range;
-  energy_partial_ = {};
-}
-
-// The interval's integers summed over ranks into the totals.
-void Solver::energy_apply(const std::int64_t* v) {
-  // A term or an interval beyond the fixed-point range is not physics (a diverging run, which the
-  // instability check reports): the budget is marked unknown (energy_[1] = -1, totals NaN) for good.
-  bool overflow = v[kEnergyChannels] != 0;
-  for (int k = 0; k < kEnergyChannels; ++k)
-    overflow = overflow || v[k] > (std::int64_t{1} << 61) || v[k] < -(std::int64_t{1} << 61);
-  if (overflow) energy_[1] = -1;
-  if (energy_[1] < 0) return;
-  for (int k = 0; k < kEnergyChannels; ++k) {
-    std::int64_t& hi = energy_[2 + k];
-    std::int64_t& lo = energy_[2 + kEnergyChannels + k];
-    lo += v[k];
-    const std::int64_t carry = lo >> kEnergyLowBits;  // floor division by 2^40
-    hi += carry;
-    lo -= carry * (std::int64_t{1} << kEnergyLowBits);
-  }
-}
-
-double Solver::energy_total(int channel) const {
-  if (energy_.size() != 2 + 2 * kEnergyChannels) return 0.0;
-  if (energy_[1] < 0) return std::numeric_limits<double>::quiet_NaN();  // out of range: unknown
-  const int e = static_cast<int>(energy_[0]);
-  return std::ldexp(static_cast<double>(energy_[2 + channel]), kEnergyLowBits - e) +
-         std::ldexp(static_cast<double>(energy_[2 + kEnergyChannels + channel]), -e);
-}
+double Solver::energy_total(int channel) const { return energy_.total(channel); }
 
 // Work arrays that follow the gridpoints and blocks of the (local) model; gravity_mass_ is set by the
 // caller.
@@ -248,8 +143,6 @@ void Solver::size_gridpoint_arrays() {
     owned_mask_.resize(n);
     for (std::size_t i = 0; i < n; ++i) owned_mask_[i] = hooks_.owns_gridpoint(static_cast<Index>(i)) ? 1 : 0;
   }
-  term_a_.assign(n, 0.0);
-  term_b_.assign(n, 0.0);
   fmag_.assign(n, 0.0);
   uacc_.assign(m_.blocks.size(), 0.0);
   for (std::size_t i = 0; i < n; ++i) {
@@ -292,8 +185,7 @@ void Solver::update_timestep() {
     for (std::size_t i = 0; i < n; ++i)
       inertial_mass_[i] = std::max(gravity_mass_[i], stiffness_[i] * std::pow(target / (2.0 * f), 2));
   }
-  if (energy_scale_ > 0 && old_mass.size() == n)
-    accumulate_mass_change(m_.gp, old_mass, inertial_mass_, owned_span(), energy_scale_, energy_partial_);
+  energy_.add_mass_change(m_.gp, old_mass, inertial_mass_, owned_span());
   double dt = stable_timestep(inertial_mass_, stiffness_, f);
   comm_.min(std::span<double>(&dt, 1));
   if (!(dt > 0) || !std::isfinite(dt)) throw InputError("no stable time step: model has no stiffness");
@@ -369,7 +261,7 @@ void Solver::step(bool measure) {
     const EndOfStepMax eos = end_of_step_max(measure, motion, remap_due);
     check_motion(motion.max_step_move, motion.max_step_move_gp, eos.instability);
     remap = eos.remap > 0;
-    damping_bound_ = {eos.damping_bound[0], eos.damping_bound[1]};
+    damping_.bound = {eos.damping_bound[0], eos.damping_bound[1]};
     // The largest move, Euclidean bound of the maximum-norm one: the same on every rank, so contacts
     // sleep at the same steps on any partition.
     travel_ += std::sqrt(2.0) * eos.max_move;
@@ -403,16 +295,16 @@ void Solver::zone_forces(std::span<double> fmag) {
 void Solver::contact_geometry_and_forces(std::span<double> fmag) {
   update_contact_geometry(m_, travel_);
   // Zero after every flush; a re-detection (which changes the contacts) comes right after one.
-  contact_slip_.resize(m_.contacts.size(), 0.0);
-  contact_release_.resize(m_.contacts.size(), 0.0);
-  contact_forces(m_, dt_, fmag, contact_slip_, contact_release_);
+  energy_.contact_slip.resize(m_.contacts.size(), 0.0);
+  energy_.contact_release.resize(m_.contacts.size(), 0.0);
+  contact_forces(m_, dt_, fmag, energy_.contact_slip, energy_.contact_release);
 }
 
 MotionStats Solver::integrate_step() {
   const bool local = c_.params.damping == DampingKind::Local;
-  const double alpha = local ? 0.0 : alpha_, local_alpha = local ? c_.params.local_damping : 0.0;
-  work_.assign_if_resized(m_.gp.size());
-  const StepWork work{fz_x_.data(), fz_y_.data(), gravity_mass_.data(), m_.gravity_x, m_.gravity_y, &work_};
+  const double alpha = local ? 0.0 : damping_.alpha, local_alpha = local ? c_.params.local_damping : 0.0;
+  energy_.work.assign_if_resized(m_.gp.size());
+  const StepWork work{fz_x_.data(), fz_y_.data(), gravity_mass_.data(), m_.gravity_x, m_.gravity_y, &energy_.work};
   return integrate(m_, inertial_mass_, dt_, alpha, local_alpha, &work);
 }
 
@@ -464,8 +356,8 @@ EndOfStepMax Solver::end_of_step_max(bool measure, const MotionStats& motion, bo
   EndOfStepMax eos;
   eos.instability = instability_measure(motion.max_step_move, motion.max_step_move_gp);
   eos.remap = remap_due ? 1.0 : 0.0;
-  eos.damping_bound[0] = damping_bound_[0];
-  eos.damping_bound[1] = damping_bound_[1];
+  eos.damping_bound[0] = damping_.bound[0];
+  eos.damping_bound[1] = damping_.bound[1];
   eos.max_move = motion.max_step_move;
   eos.fmax = fmax_;
   for (int q = 0; q < 3; ++q) eos.measure_max[q] = measure_sums_.local_max(q);
@@ -490,10 +382,10 @@ void Solver::finish_ratio(const EndOfStepMax& eos) {
   double out[3];
   // The energy budget's integers ride on the same collective (checkpoints are taken at ratio checks:
   // the totals are whole there).
-  std::int64_t ev[kEnergyWords];
-  energy_local(ev);
+  std::int64_t ev[EnergyBudget::kWords];
+  energy_.local(m_.contacts, owned_span(), ev);
   measure_sums_.finish(comm_, out, ev);
-  energy_apply(ev);
+  energy_.apply(ev);
   const double typical = out[1] > 0 ? out[0] / out[1] : 0.0;
   ratio_ = typical > 0 ? eos.fmax / typical : 0.0;
   if (exact_ke) ke_ = out[2];
@@ -511,133 +403,38 @@ void Solver::redetect() {
   }
   detect_contacts(m_, false);
   if (hooks_.after_detect) hooks_.after_detect(m_);
-  contact_slip_.assign(m_.contacts.size(), 0.0);
-  contact_release_.assign(m_.contacts.size(), 0.0);
+  energy_.contact_slip.assign(m_.contacts.size(), 0.0);
+  energy_.contact_release.assign(m_.contacts.size(), 0.0);
   std::fill(uacc_.begin(), uacc_.end(), 0.0);
   update_timestep();
   ++remaps_;
-  observe_overlap();
+  overlap_.observe(m_.contacts, step_, comm_);
 }
 
-void Solver::observe_overlap() {
-  double deepest = 0.0;
-  for (const double g : m_.contacts.gap) deepest = std::max(deepest, -g);
-  comm_.max(std::span<double>(&deepest, 1));  // a ghost's contacts are its owner's too: max is exact
-  if (deepest > max_overlap_) {
-    max_overlap_ = deepest;
-    max_overlap_step_ = step_;
-  }
-}
-
+// The unbalanced-force ratio's first pass, then the damping: the servo's step (adaptive) or none.
 void Solver::compute_ratio_and_alpha(bool measure) {
-  const Gridpoints& p = m_.gp;
-  const std::size_t n = p.size();
   const bool adaptive = c_.params.damping == DampingKind::Adaptive;
-  if (!adaptive) {
-    alpha_ = 0.0;
-    damping_bound_ = {0.0, 0.0};
-  }
-  if (measure) {
-    // Unbalanced-force ratio: largest nodal unbalanced force over the mean typical nodal force, the
-    // typical force at a gridpoint being the sum of the magnitudes of all forces on it. Here pass 1
-    // (local maxima); the sums are finished at the end of the step, with the kinetic energy.
-    measure_sums_ = ExactSum(3);
-    fmax_ = 0;
-    for (std::size_t i = 0; i < n; ++i) {
-      const std::uint8_t fix = p.fix[i];
-      if (!owned(i) || fix == kFixXY) continue;
-      const double fx = (fix & kFixX) ? 0.0 : p.fx[i];
-      const double fy = (fix & kFixY) ? 0.0 : p.fy[i];
-      fmax_ = std::max(fmax_, std::hypot(fx, fy));
-      measure_sums_.observe(0, fmag_[i]);
-      measure_sums_.observe(1, 1.0);
-    }
-  }
-  if (!adaptive) return;
-  // Adaptive mass-proportional damping, Cundall's servo ("auto" damping of UDEC): alpha is adjusted
-  // every step so that the power absorbed by damping, P = sum alpha m v^2, stays at a fixed share of
-  // the rate of change of kinetic energy, E' = sum |v . F - alpha m v^2| (per degree of freedom, from
-  // eq 7), over free dofs. In steady motion (a platen driven at constant velocity) E' -> 0 and alpha
-  // falls, so damping does not resist the loading itself (docs/theory.md, "Damping").
-  // One pass and one integer-sum collective: the fixed-point scale comes from the last step's global
-  // maxima (damping_bound_, from the end-of-step max); when a term outgrew it, a re-sum at a fresh
-  // scale (docs/parallel.md, "Reductions per step"). Each term is evaluated once.
-  ExactSum sums(2);
-  sums.scale_from_bound(damping_bound_);
-  double* ta = term_a_.data();
-  double* tb = term_b_.data();
-  const double alpha = alpha_;
-  const double* mass = inertial_mass_.data();
-  const double* vx = p.vx.data();
-  const double* vy = p.vy.data();
-  const double* fx = p.fx.data();
-  const double* fy = p.fy.data();
-  const std::uint8_t* fixv = p.fix.data();
-  for (std::size_t i = 0; i < n; ++i) {
-    // A fixed dof and a ghost gridpoint contribute a zero term: no change to the sums or maxima.
-    const std::uint8_t fix = fixv[i];
-    const double free_x = (fix & kFixX) ? 0.0 : 1.0, free_y = (fix & kFixY) ? 0.0 : 1.0;
-    const double own = owned(i) ? 1.0 : 0.0;
-    const double dx = alpha * mass[i] * vx[i] * vx[i];
-    const double dy = alpha * mass[i] * vy[i] * vy[i];
-    // damping power, |rate of change of kinetic energy|
-    ta[i] = own * (free_x * dx + free_y * dy);
-    tb[i] = own * (free_x * std::abs(vx[i] * fx[i] - dx) + free_y * std::abs(vy[i] * fy[i] - dy));
-  }
-  sums.observe_and_add(0, std::span<const double>(ta, n));
-  sums.observe_and_add(1, std::span<const double>(tb, n));
-  double out[2];
-  if (!sums.finish_bounded(comm_, out)) {
-    ++damping_resums_;
-    sums.agree_scale(comm_);
-    for (std::size_t i = 0; i < n; ++i) {
-      sums.add(0, ta[i]);
-      sums.add(1, tb[i]);
-    }
-    sums.finish(comm_, out);
-  }
-  damping_bound_ = {sums.local_max(0), sums.local_max(1)};  // global in the end-of-step max
-  const double alpha_min = kAutoDampingFloor / dt_;
-  const double alpha_max = alpha_cap_ > 0 ? std::max(alpha_min, std::min(1.9 / dt_, alpha_cap_)) : 1.9 / dt_;
-  if (alpha_ < alpha_min) alpha_ = alpha_min;
-  if (out[0] > kAutoDampingShare * out[1]) alpha_ /= kAutoDampingGain;
-  else alpha_ *= kAutoDampingGain;
-  alpha_ = std::clamp(alpha_, alpha_min, alpha_max);
+  if (!adaptive) damping_.disable();
+  if (measure) ratio_pass1();
+  if (adaptive) damping_.update(m_.gp, inertial_mass_, owned_span(), dt_, comm_);
 }
 
-// Rayleigh's quotient with the static deflection u under self-weight as the trial shape (K u = F_g):
-// omega_1^2 ~ u.K u / u.M u = sum m_g (g . u) / sum m |u|^2 over free dofs (m_g the real masses that
-// carry gravity, m the inertial ones). An upper bound of the fundamental frequency, within 1 % for a
-// bar under its own weight (sqrt(2.5) against pi/2 times c/L). Damping above 2 omega_1 overdamps every
-// mode and only adds viscous resistance: with one global coefficient, a local self-excited oscillation
-// (e.g. at a junction of Voronoi cells) drove the servo to 40x that and the force alpha m v on the fill
-// moving with the platen into the measured load (docs/validation.md section 5).
-void Solver::set_damping_cap() {
+// Unbalanced-force ratio: largest nodal unbalanced force over the mean typical nodal force, the
+// typical force at a gridpoint being the sum of the magnitudes of all forces on it. Here pass 1
+// (local maxima); the sums are finished at the end of the step, with the kinetic energy (finish_ratio).
+void Solver::ratio_pass1() {
   const Gridpoints& p = m_.gp;
-  const double gx = m_.gravity_x, gy = m_.gravity_y;
-  auto terms = [&](std::size_t i, double& work, double& inertia) {
-    work = inertia = 0;
-    if (!owned(i)) return;
-    if (!(p.fix[i] & kFixX)) { work += gravity_mass_[i] * gx * p.ux[i]; inertia += inertial_mass_[i] * p.ux[i] * p.ux[i]; }
-    if (!(p.fix[i] & kFixY)) { work += gravity_mass_[i] * gy * p.uy[i]; inertia += inertial_mass_[i] * p.uy[i] * p.uy[i]; }
-  };
-  ExactSum s(2);
+  measure_sums_ = ExactSum(3);
+  fmax_ = 0;
   for (std::size_t i = 0; i < p.size(); ++i) {
-    double w, in;
-    terms(i, w, in);
-    s.observe(0, w);
-    s.observe(1, in);
+    const std::uint8_t fix = p.fix[i];
+    if (!owned(i) || fix == kFixXY) continue;
+    const double fx = (fix & kFixX) ? 0.0 : p.fx[i];
+    const double fy = (fix & kFixY) ? 0.0 : p.fy[i];
+    fmax_ = std::max(fmax_, std::hypot(fx, fy));
+    measure_sums_.observe(0, fmag_[i]);
+    measure_sums_.observe(1, 1.0);
   }
-  s.agree_scale(comm_);
-  for (std::size_t i = 0; i < p.size(); ++i) {
-    double w, in;
-    terms(i, w, in);
-    s.add(0, w);
-    s.add(1, in);
-  }
-  double out[2];
-  s.finish(comm_, out);
-  if (out[0] > 0 && out[1] > 0 && std::isfinite(out[0] / out[1])) alpha_cap_ = 2.0 * std::sqrt(out[0] / out[1]);
 }
 
 double Solver::group_load_y(const std::string& name) {
@@ -689,7 +486,7 @@ void Solver::record_histories() {
         break;
       }
       case HistoryKind::UnbalancedRatio: v = ratio_; break;
-      case HistoryKind::DampingAlpha: v = alpha_; break;
+      case HistoryKind::DampingAlpha: v = damping_.alpha; break;
       case HistoryKind::Time: v = time_; break;
       case HistoryKind::Step: v = static_cast<double>(step_); break;
       default: v = NAN;
@@ -698,41 +495,17 @@ void Solver::record_histories() {
   }
 }
 
-// The energy histories (collective): the channels' totals and the stored energies, exact sums over the
-// owned gridpoints, the zones whose lowest-gid gridpoint is owned and the contacts whose corner is
-// (each entity once, on any partition).
+// The energy histories (collective): the channels' totals and the stored energies.
 void Solver::record_energy_histories() {
   flush_energy();
-  const Zones& z = m_.zones;
-  const Contacts& c = m_.contacts;
-  const Gridpoints& p = m_.gp;
-  auto zone_owned = [&](std::size_t e) {
-    const auto& g = z.gp[e];
-    Index low = g[0];
-    for (int k = 1; k < 3; ++k)
-      if (p.gid[g[k]] < p.gid[low]) low = g[k];
-    return owned(static_cast<std::size_t>(low));
-  };
-  ExactSum sums(kEnergyStores);
-  for (int pass = 0; pass < 2; ++pass) {
-    auto take = [&](int q, double v) { pass == 0 ? sums.observe(q, v) : sums.add(q, v); };
-    for (std::size_t i = 0; i < p.size(); ++i)
-      if (owned(i)) take(kEnergyKinetic, free_kinetic_energy(p, inertial_mass_, i));
-    for (std::size_t e = 0; e < z.size(); ++e)
-      if (zone_owned(e)) take(kEnergyZoneStrain, zone_strain_energy(m_, e));
-    for (std::size_t i = 0; i < c.size(); ++i)
-      if (owned(static_cast<std::size_t>(c.corner[i]))) take(kEnergyContactStrain, contact_strain_energy(m_, i));
-    if (pass == 0) sums.agree_scale(comm_);
-  }
   double stored[kEnergyStores];
-  sums.finish(comm_, stored);
+  stored_energies(m_, inertial_mass_, owned_span(), comm_, stored);
   const std::size_t base = 2 + c_.histories.size();
-  for (int k = 0; k < kEnergyChannels; ++k) histories_[base + k].values.push_back(energy_total(k));
+  for (int k = 0; k < kEnergyChannels; ++k) histories_[base + k].values.push_back(energy_.total(k));
   for (int k = 0; k < kEnergyStores; ++k) histories_[base + kEnergyChannels + k].values.push_back(stored[k]);
 }
 
 std::vector<std::pair<std::string, double>> Solver::energy_budget() const {
-  std::vector<std::pair<std::string, double>> out;
   const std::size_t base = 2 + c_.histories.size();
   auto last = [&](std::size_t k) {
     const auto& v = histories_[k].values;
@@ -741,47 +514,21 @@ std::vector<std::pair<std::string, double>> Solver::energy_budget() const {
   double ch[kEnergyChannels], st[kEnergyStores];
   for (int k = 0; k < kEnergyChannels; ++k) ch[k] = last(base + k);
   for (int k = 0; k < kEnergyStores; ++k) st[k] = last(base + kEnergyChannels + k);
-  auto name = [](const char* n) { return std::string(n).substr(7); };  // without "energy_"
-  for (int k = 0; k < kEnergyChannels; ++k) out.emplace_back(name(energy_channel_name(k)), ch[k]);
-  for (int k = 0; k < kEnergyStores; ++k) out.emplace_back(name(energy_store_name(k)), st[k]);
-  out.emplace_back("zone_dissipated", ch[kEnergyZoneWork] - st[kEnergyZoneStrain]);
-  out.emplace_back("contact_generated",
-                   st[kEnergyContactStrain] + ch[kEnergyContactSlip] + ch[kEnergyContactRelease] -
-                       ch[kEnergyContactWork]);
-  out.emplace_back("balance_error", ch[kEnergyBodyWork] + ch[kEnergyBoundaryWork] + ch[kEnergyMassScaling] -
-                                        (st[kEnergyKinetic] + ch[kEnergyZoneWork] + ch[kEnergyContactWork] +
-                                         ch[kEnergyDamping]));
-  return out;
+  return energy_budget_summary(ch, st);
 }
 
 double Solver::sample_load(const StageSpec& s) {
-  load_raw_ = group_load_y(s.load_group);
+  const double load = group_load_y(s.load_group);
   const double d = std::abs(group_displacement_y(s.load_group));
-  peak_raw_ = std::max(peak_raw_, load_raw_);
-  const double window = kLoadSmoothFraction * s.max_displacement;
-  if (load_smooth_at_ < 0 || !(window > 0)) {
-    load_smooth_ = load_raw_;
-  } else {
-    load_smooth_ += (load_raw_ - load_smooth_) * std::min(1.0, std::abs(d - load_smooth_at_) / window);
-  }
-  load_smooth_at_ = d;
-  if (load_smooth_ > peak_load_) {
-    peak_load_ = load_smooth_;
-    disp_at_peak_ = d;
-    max_overlap_at_peak_ = max_overlap_;
-  }
+  if (load_.sample(load, d, s.max_displacement)) overlap_.mark_peak();
   return d;
 }
 
-StageResult Solver::run_stage(const StageSpec& s, std::int64_t budget, std::int64_t first_step) {
-  StageResult r;
-  r.name = s.name;
+// A stage's set-up (not on resume): a loading stage prescribes its group's velocity and starts its load
+// policies afresh; displacements are zeroed when the stage asks.
+const GridpointGroup* Solver::start_stage(const StageSpec& s, bool resume) {
   Gridpoints& p = m_.gp;
   const GridpointGroup* load = nullptr;
-  const bool resume = first_step > 1;
-  first_step = std::max<std::int64_t>(1, first_step);
-  r.steps = first_step - 1;
-  r.final_ratio = ratio_;
   if (s.kind == StageKind::Loading) {
     load = c_.group(s.load_group);
     if (!load) throw InputError("stage '" + s.name + "': unknown load group '" + s.load_group + "'");
@@ -794,17 +541,56 @@ StageResult Solver::run_stage(const StageSpec& s, std::int64_t budget, std::int6
       if (s.prescribe_x) p.vx[i] = s.velocity_x;
       p.vy[i] = s.velocity_y;
     }
-    peak_load_ = 0;
-    peak_raw_ = 0;
-    disp_at_peak_ = 0;
-    drop_since_ = -1;
-    load_smooth_ = 0;
-    load_smooth_at_ = -1;
+    load_.reset();
+    load_drop_.reset();
   }
   if (s.reset_displacements && !resume) {
     std::fill(p.ux.begin(), p.ux.end(), 0.0);
     std::fill(p.uy.begin(), p.uy.end(), 0.0);
   }
+  return load;
+}
+
+// The stop criteria of a ratio check. The load of a loading stage is sampled before `progress`, so that
+// observers of this check (the loading monitor's peak snapshot, the progress line) see this check's
+// load and peak.
+bool Solver::stage_check(const StageSpec& s, StageResult& r) {
+  const double d = s.kind == StageKind::Loading ? sample_load(s) : 0.0;
+  if (progress) progress(s, *this);
+  if (s.kind == StageKind::Equilibrium) {
+    if (ratio_ < s.ratio_tolerance) {
+      r.reached = true;
+      r.stop_reason = "equilibrium";
+      if (!(damping_.cap > 0)) damping_.set_cap(m_, gravity_mass_, inertial_mass_, owned_span(), comm_);
+    }
+  } else if (s.max_displacement > 0 && d >= s.max_displacement) {
+    r.reached = true;
+    r.stop_reason = "displacement limit";
+  } else if (load_drop_.fires(s, load_.smooth, load_.peak, d)) {
+    r.reached = true;
+    r.stop_reason = "load drop";
+  }
+  return r.reached;
+}
+
+void Solver::hold_platen(const GridpointGroup& load) {  // where it stopped
+  Gridpoints& p = m_.gp;
+  for (Index i : load.gp) {
+    p.vx_fix[i] = 0;
+    p.vy_fix[i] = 0;
+    if (p.fix[i] & kFixX) p.vx[i] = 0;
+    p.vy[i] = 0;
+  }
+}
+
+StageResult Solver::run_stage(const StageSpec& s, std::int64_t budget, std::int64_t first_step) {
+  StageResult r;
+  r.name = s.name;
+  const bool resume = first_step > 1;
+  first_step = std::max<std::int64_t>(1, first_step);
+  r.steps = first_step - 1;
+  r.final_ratio = ratio_;
+  const GridpointGroup* load = start_stage(s, resume);
   const std::int64_t max_steps = budget >= 0 ? std::min(first_step - 1 + budget, s.max_steps) : s.max_steps;
   const std::int64_t check = std::max<std::int64_t>(1, c_.params.ratio_interval);
   const std::int64_t hist = std::max<std::int64_t>(1, c_.history_interval);
@@ -814,49 +600,17 @@ StageResult Solver::run_stage(const StageSpec& s, std::int64_t budget, std::int6
     step(measure);
     if (step_ % hist == 0) record_histories();
     if (!measure) continue;
-    // The load of a loading stage is sampled before `progress`, so that observers of this check (the
-    // loading monitor's peak snapshot, the progress line) see this check's load and peak.
-    const double d = s.kind == StageKind::Loading ? sample_load(s) : 0.0;
-    if (progress) progress(s, *this);
-    if (s.kind == StageKind::Equilibrium) {
-      if (ratio_ < s.ratio_tolerance) {
-        r.reached = true;
-        r.stop_reason = "equilibrium";
-        if (!(alpha_cap_ > 0)) set_damping_cap();
-      }
-    } else {
-      const double f = load_smooth_;
-      if (s.max_displacement > 0 && d >= s.max_displacement) {
-        r.reached = true;
-        r.stop_reason = "displacement limit";
-      } else if (s.load_drop > 0 && peak_load_ > 0 && f < (1.0 - s.load_drop) * peak_load_ &&
-                 d >= kLoadDropMinTravel * s.max_displacement) {
-        // The drop must hold over a stretch of travel: a contact-chatter spike is not a collapse.
-        if (drop_since_ < 0) drop_since_ = d;
-        if (d - drop_since_ >= kLoadDropPersistTravel * s.max_displacement) {
-          r.reached = true;
-          r.stop_reason = "load drop";
-        }
-      } else {
-        drop_since_ = -1;
-      }
-    }
+    const bool stop = stage_check(s, r);
     r.steps = k;
     r.final_ratio = ratio_;
-    if (r.reached) break;
+    if (stop) break;
     if (at_check && k % check == 0 && at_check(s, k)) {
       r.stop_reason = "interrupted";
       return r;
     }
   }
   if (step_ % hist != 0) record_histories();
-  if (load)
-    for (Index i : load->gp) {  // hold the platen where it stopped
-      p.vx_fix[i] = 0;
-      p.vy_fix[i] = 0;
-      if (p.fix[i] & kFixX) p.vx[i] = 0;
-      p.vy[i] = 0;
-    }
+  if (load) hold_platen(*load);
   return r;
 }
 
