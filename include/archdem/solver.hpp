@@ -161,6 +161,7 @@ class Solver {
   bool accumulate_remap_motion();
   EndOfStepMax end_of_step_max(bool measure, const MotionStats& motion, bool remap_due);
   void finish_ratio(const EndOfStepMax& eos);
+  bool reduce_end_of_step(bool measure, const MotionStats& motion, bool remap_due);  // true: remap due
   void redetect();
   // A parallel run sums the kinetic energy of a measure step exactly (a serial one takes integrate's).
   bool exact_kinetic_energy(bool measure) const { return hooks_.owns_gridpoint && measure; }

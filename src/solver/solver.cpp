@@ -258,14 +258,7 @@ void Solver::step(bool measure) {
   bool remap;
   {
     PhaseTimer t{phase_s_[kPhaseReduce]};
-    const EndOfStepMax eos = end_of_step_max(measure, motion, remap_due);
-    check_motion(motion.max_step_move, motion.max_step_move_gp, eos.instability);
-    remap = eos.remap > 0;
-    damping_.bound = {eos.damping_bound[0], eos.damping_bound[1]};
-    // The largest move, Euclidean bound of the maximum-norm one: the same on every rank, so contacts
-    // sleep at the same steps on any partition.
-    travel_ += std::sqrt(2.0) * eos.max_move;
-    if (measure) finish_ratio(eos);
+    remap = reduce_end_of_step(measure, motion, remap_due);
   }
   ++step_;
   time_ += dt_;
@@ -273,6 +266,19 @@ void Solver::step(bool measure) {
     PhaseTimer t{phase_s_[kPhaseDetect]};
     redetect();
   }
+}
+
+// The end of the step's reductions: the end-of-step max, the instability check, the next step's bound
+// of the damping sums, the travel clock and, on measure steps, the ratio. True when a re-detection is due.
+bool Solver::reduce_end_of_step(bool measure, const MotionStats& motion, bool remap_due) {
+  const EndOfStepMax eos = end_of_step_max(measure, motion, remap_due);
+  check_motion(motion.max_step_move, motion.max_step_move_gp, eos.instability);
+  damping_.bound = {eos.damping_bound[0], eos.damping_bound[1]};
+  // The largest move, Euclidean bound of the maximum-norm one: the same on every rank, so contacts
+  // sleep at the same steps on any partition.
+  travel_ += std::sqrt(2.0) * eos.max_move;
+  if (measure) finish_ratio(eos);
+  return eos.remap > 0;
 }
 
 // Forces zeroed; on measure steps the per-gridpoint force magnitudes too, which the kernels then add to.
