@@ -457,10 +457,10 @@ _READ_THEM = object()  # default of the column functions: read the run's histori
 
 def run_histories(run_dir):
     """The loading-stage histories of a run that the gather's columns use, read once
-    (plot_load_displacement.loading_histories); None without h5py or a readable results.h5."""
+    (archdem_results.loading_histories); None without h5py or a readable results.h5."""
     try:
-        import plot_load_displacement as pld
-        return pld.loading_histories(run_dir, GATHER_HISTORIES)
+        import archdem_results
+        return archdem_results.loading_histories(run_dir, GATHER_HISTORIES)
     except (ImportError, OSError, KeyError, ValueError):
         return None
 
@@ -514,8 +514,8 @@ def secant_stiffness(run_dir, a_mm=1.0, b_mm=5.0, half_mm=0.25, hist=_READ_THEM)
 def energy_columns(summary):
     """The energy budget of a run (summary.json "energy_J_per_m", docs/theory.md "Energy"): the work
     the platen and supports did, the energy the contact model itself created (contact_generated: a
-    conservative model creates none; the session-14 energy pump created 471 J/m), and that over all the
-    work supplied (gravity, loads, supports). None for runs of engines without the budget."""
+    conservative model creates none; a contact law that pumped energy once created 471 J/m), and that
+    over all the work supplied (gravity, loads, supports). None for runs of engines without the budget."""
     e = summary.get("energy_J_per_m") or {}
     if e.get("from_step", -1) != 0:
         return dict(boundary_work_J_per_m=None, contact_generated_J_per_m=None, contact_generated_share=None)
@@ -699,7 +699,8 @@ def main(argv=None):
     ap.add_argument("study", help="study file (TOML or JSON)")
     ap.add_argument("--out", default="studies", help="folder for all studies (default ./studies)")
     ap.add_argument("--np", type=int, help="ranks per case (default: the study's 'ranks', else 1)")
-    ap.add_argument("--bin", default=str(ROOT / "build"), help="folder with archdem-build and archdem-mpi")
+    ap.add_argument("--bin", default=os.environ.get("ARCHDEM_BUILD", str(ROOT / "build")),
+                    help="folder with archdem-build and archdem-mpi (default $ARCHDEM_BUILD, else build/ in the tree)")
     ap.add_argument("--mpirun", default="mpirun", help="MPI launcher command (default mpirun)")
     ap.add_argument("--always-mpirun", action="store_true", help="use the launcher also for one rank")
     ap.add_argument("--checkpoint-every", type=int, default=20000, help="steps between checkpoints (default 20000)")
