@@ -24,7 +24,7 @@ import json, sys
 s = json.load(open(sys.argv[1]))
 p = s["phase_seconds"]
 total = sum(p.values())
-comm = (p.get("halo-forward", 0) + p.get("halo-reverse", 0) + p.get("reductions", 0)) / total if total > 0 else 0
+comm = (p.get("halo-forward", 0) + p.get("reductions", 0)) / total if total > 0 else 0
 print(s["wall_time_s"], comm)
 PY
 )
