@@ -365,7 +365,7 @@ std::array<BuildReport, 3> rounding_at_cell_sizes(double reference_stress) {
 TEST(BridgeGenerator, RoundingLengthDoesNotVaryWithTheVoronoiCellSize) {
   // The rounding length is a numerical parameter: across a cell-size sweep it must stay fixed, else
   // the sweep measures d as well as the cells. The rule takes e_typ from the structural blocks only
-  // (before session 6 the 10 cm cells gave d = 0.80 mm and the 30 cm ones 2.2 mm).
+  // (with the cells included, 10 cm cells would give d = 0.80 mm and 30 cm ones 2.2 mm).
   const auto [r10, r20, r30] = rounding_at_cell_sizes(0.0);
   ASSERT_GT(r10.voronoi_cells, 3 * r30.voronoi_cells);
   EXPECT_DOUBLE_EQ(r10.typical_edge, r30.typical_edge);
