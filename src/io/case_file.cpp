@@ -165,7 +165,13 @@ std::vector<double> column(const std::vector<M>& rows, double M::*member) {
   return v;
 }
 
-void write_contents(const CaseSpec& c, Writer& w) {
+// The signed area of zone t from the reference coordinates (positive counter-clockwise).
+double reference_area(const Gridpoints& g, const std::array<Index, 3>& t) {
+  return 0.5 * ((g.x0[t[1]] - g.x0[t[0]]) * (g.y0[t[2]] - g.y0[t[0]]) -
+                (g.x0[t[2]] - g.x0[t[0]]) * (g.y0[t[1]] - g.y0[t[0]]));
+}
+
+void write_root(const CaseSpec& c, Writer& w) {
   const Model& m = c.model;
   const hid_t f = w.file();
   w.attr<std::int32_t>(f, "format_version", kCaseFormatVersion);
@@ -178,90 +184,112 @@ void write_contents(const CaseSpec& c, Writer& w) {
   w.attr<std::int64_t>(f, "field_interval", c.field_interval);
   // Optional (absent = none), so cases written before it existed read unchanged: no version bump.
   if (!c.field_loads.empty()) w.dataset(f, "field_loads", c.field_loads);
-  {
-    auto g = w.group(f, "gridpoints");
-    w.dataset(g, "gid", m.gp.gid);
-    gridpoint_datasets(m.gp, [&](const char* name, const auto& v) { w.dataset(g, name, v); });
+}
+
+void write_gridpoints(const Gridpoints& gps, Writer& w) {
+  auto g = w.group(w.file(), "gridpoints");
+  w.dataset(g, "gid", gps.gid);
+  gridpoint_datasets(gps, [&](const char* name, const auto& v) { w.dataset(g, name, v); });
+}
+
+void write_zones(const Zones& zones, Writer& w) {
+  auto g = w.group(w.file(), "zones");
+  std::vector<Index> gp;
+  gp.reserve(3 * zones.size());
+  for (const auto& t : zones.gp) gp.insert(gp.end(), t.begin(), t.end());
+  w.dataset(g, "gid", zones.gid);
+  w.dataset(g, "gp", gp, 3);
+  w.dataset(g, "material", zones.material);
+  w.dataset(g, "block", zones.block);
+  w.dataset(g, "area0", zones.area0);
+  zone_stress_datasets(zones, [&](const char* name, const auto& v) { w.dataset(g, name, v); });
+}
+
+void write_blocks(const Blocks& blocks, Writer& w) {
+  auto g = w.group(w.file(), "blocks");
+  std::vector<std::uint8_t> kind;
+  for (auto k : blocks.kind) kind.push_back(static_cast<std::uint8_t>(k));
+  w.dataset(g, "gid", blocks.gid);
+  w.dataset(g, "kind", kind);
+  block_datasets(blocks, 0, [&](const char* name, const auto& v, long) { w.dataset(g, name, v); });
+}
+
+void write_materials(const Model& m, Writer& w) {
+  auto g = w.group(w.file(), "materials");
+  auto z = w.group(g, "zone");
+  std::vector<std::uint8_t> law;
+  for (const auto& zm : m.zone_materials) law.push_back(static_cast<std::uint8_t>(zm.law));
+  w.dataset(z, "law", law);
+  for (auto [name, member] : kZoneMaterialColumns) w.dataset(z, name, column(m.zone_materials, member));
+  auto j = w.group(g, "joint");
+  for (auto [name, member] : kJointMaterialColumns) w.dataset(j, name, column(m.joint_materials, member));
+}
+
+void write_interfaces(const Model& m, Writer& w) {
+  auto g = w.group(w.file(), "interfaces");
+  w.dataset(g, "interface_joint", std::vector<Index>(m.interface_joint.begin(), m.interface_joint.end()));
+}
+
+void write_groups(const std::vector<GridpointGroup>& groups, Writer& w) {
+  auto g = w.group(w.file(), "groups");
+  for (const auto& gr : groups) w.dataset(g, gr.name, gr.gp);
+}
+
+void write_stages(const std::vector<StageSpec>& stages, Writer& w) {
+  auto g = w.group(w.file(), "stages");
+  w.attr<std::int64_t>(g, "count", static_cast<std::int64_t>(stages.size()));
+  for (std::size_t i = 0; i < stages.size(); ++i) {
+    const StageSpec& s = stages[i];
+    auto sg = w.group(g, numbered(i));
+    w.attr(sg, "name", s.name);
+    w.attr<std::uint8_t>(sg, "kind", static_cast<std::uint8_t>(s.kind));
+    w.attr(sg, "ratio_tolerance", s.ratio_tolerance);
+    w.attr<std::int64_t>(sg, "max_steps", s.max_steps);
+    w.attr(sg, "load_group", s.load_group);
+    w.attr(sg, "velocity_x", s.velocity_x);
+    w.attr(sg, "velocity_y", s.velocity_y);
+    w.attr(sg, "max_displacement", s.max_displacement);
+    w.attr(sg, "load_drop", s.load_drop);
+    w.attr<std::uint8_t>(sg, "reset_displacements", s.reset_displacements ? 1 : 0);
   }
-  {
-    auto g = w.group(f, "zones");
-    std::vector<Index> gp;
-    gp.reserve(3 * m.zones.size());
-    for (const auto& t : m.zones.gp) gp.insert(gp.end(), t.begin(), t.end());
-    w.dataset(g, "gid", m.zones.gid);
-    w.dataset(g, "gp", gp, 3);
-    w.dataset(g, "material", m.zones.material);
-    w.dataset(g, "block", m.zones.block);
-    w.dataset(g, "area0", m.zones.area0);
-    zone_stress_datasets(m.zones, [&](const char* name, const auto& v) { w.dataset(g, name, v); });
+}
+
+void write_histories(const std::vector<HistorySpec>& histories, Writer& w) {
+  auto g = w.group(w.file(), "histories");
+  w.attr<std::int64_t>(g, "count", static_cast<std::int64_t>(histories.size()));
+  for (std::size_t i = 0; i < histories.size(); ++i) {
+    const HistorySpec& h = histories[i];
+    auto hg = w.group(g, numbered(i));
+    w.attr(hg, "name", h.name);
+    w.attr<std::uint8_t>(hg, "kind", static_cast<std::uint8_t>(h.kind));
+    w.attr(hg, "group", h.group);
+    w.attr<std::int32_t>(hg, "gridpoint", h.gridpoint);
   }
-  {
-    auto g = w.group(f, "blocks");
-    std::vector<std::uint8_t> kind;
-    for (auto k : m.blocks.kind) kind.push_back(static_cast<std::uint8_t>(k));
-    w.dataset(g, "gid", m.blocks.gid);
-    w.dataset(g, "kind", kind);
-    block_datasets(m.blocks, 0, [&](const char* name, const auto& v, long) { w.dataset(g, name, v); });
-  }
-  {
-    auto g = w.group(f, "materials");
-    auto z = w.group(g, "zone");
-    std::vector<std::uint8_t> law;
-    for (const auto& zm : m.zone_materials) law.push_back(static_cast<std::uint8_t>(zm.law));
-    w.dataset(z, "law", law);
-    for (auto [name, member] : kZoneMaterialColumns) w.dataset(z, name, column(m.zone_materials, member));
-    auto j = w.group(g, "joint");
-    for (auto [name, member] : kJointMaterialColumns) w.dataset(j, name, column(m.joint_materials, member));
-  }
-  {
-    auto g = w.group(f, "interfaces");
-    w.dataset(g, "interface_joint", std::vector<Index>(m.interface_joint.begin(), m.interface_joint.end()));
-  }
-  {
-    auto g = w.group(f, "groups");
-    for (const auto& gr : c.groups) w.dataset(g, gr.name, gr.gp);
-  }
-  {
-    auto g = w.group(f, "stages");
-    w.attr<std::int64_t>(g, "count", static_cast<std::int64_t>(c.stages.size()));
-    for (std::size_t i = 0; i < c.stages.size(); ++i) {
-      const StageSpec& s = c.stages[i];
-      auto sg = w.group(g, numbered(i));
-      w.attr(sg, "name", s.name);
-      w.attr<std::uint8_t>(sg, "kind", static_cast<std::uint8_t>(s.kind));
-      w.attr(sg, "ratio_tolerance", s.ratio_tolerance);
-      w.attr<std::int64_t>(sg, "max_steps", s.max_steps);
-      w.attr(sg, "load_group", s.load_group);
-      w.attr(sg, "velocity_x", s.velocity_x);
-      w.attr(sg, "velocity_y", s.velocity_y);
-      w.attr(sg, "max_displacement", s.max_displacement);
-      w.attr(sg, "load_drop", s.load_drop);
-      w.attr<std::uint8_t>(sg, "reset_displacements", s.reset_displacements ? 1 : 0);
-    }
-  }
-  {
-    auto g = w.group(f, "histories");
-    w.attr<std::int64_t>(g, "count", static_cast<std::int64_t>(c.histories.size()));
-    for (std::size_t i = 0; i < c.histories.size(); ++i) {
-      const HistorySpec& h = c.histories[i];
-      auto hg = w.group(g, numbered(i));
-      w.attr(hg, "name", h.name);
-      w.attr<std::uint8_t>(hg, "kind", static_cast<std::uint8_t>(h.kind));
-      w.attr(hg, "group", h.group);
-      w.attr<std::int32_t>(hg, "gridpoint", h.gridpoint);
-    }
-  }
-  {
-    auto g = w.group(f, "params");
-    const SolverParams& p = c.params;
-    w.attr(g, "timestep_factor", p.timestep_factor);
-    w.attr<std::uint8_t>(g, "damping", static_cast<std::uint8_t>(p.damping));
-    w.attr(g, "local_damping", p.local_damping);
-    w.attr(g, "remap_fraction", p.remap_fraction);
-    w.attr(g, "density_scaling", p.density_scaling);
-    w.attr<std::uint8_t>(g, "zone_formulation", static_cast<std::uint8_t>(p.zone_formulation));
-    w.attr<std::int64_t>(g, "ratio_interval", p.ratio_interval);
-  }
+}
+
+void write_params(const SolverParams& p, Writer& w) {
+  auto g = w.group(w.file(), "params");
+  w.attr(g, "timestep_factor", p.timestep_factor);
+  w.attr<std::uint8_t>(g, "damping", static_cast<std::uint8_t>(p.damping));
+  w.attr(g, "local_damping", p.local_damping);
+  w.attr(g, "remap_fraction", p.remap_fraction);
+  w.attr(g, "density_scaling", p.density_scaling);
+  w.attr<std::uint8_t>(g, "zone_formulation", static_cast<std::uint8_t>(p.zone_formulation));
+  w.attr<std::int64_t>(g, "ratio_interval", p.ratio_interval);
+}
+
+// Objects are written in this order (the order of creation shows in h5dump listings).
+void write_contents(const CaseSpec& c, Writer& w) {
+  write_root(c, w);
+  write_gridpoints(c.model.gp, w);
+  write_zones(c.model.zones, w);
+  write_blocks(c.model.blocks, w);
+  write_materials(c.model, w);
+  write_interfaces(c.model, w);
+  write_groups(c.groups, w);
+  write_stages(c.stages, w);
+  write_histories(c.histories, w);
+  write_params(c.params, w);
 }
 
 // ------------------------------------------------------------------ reading
@@ -386,8 +414,7 @@ E enum_from(const Reader& r, const std::string& name, std::uint8_t v, std::uint8
   return static_cast<E>(v);
 }
 
-CaseSpec read_contents(const Reader& r) {
-  CaseSpec c;
+void read_root(const Reader& r, CaseSpec& c) {
   Model& m = c.model;
   const hid_t f = r.file();
   const auto version = r.attr<std::int32_t>(f, "/", "format_version");
@@ -402,137 +429,177 @@ CaseSpec read_contents(const Reader& r) {
   c.history_interval = r.attr<std::int64_t>(f, "/", "history_interval");
   c.field_interval = r.attr<std::int64_t>(f, "/", "field_interval");
   c.field_loads = r.dataset<double>("/field_loads", -1, 1, true);
+}
 
-  // Gridpoints: the row count of gid sets the size of the others.
+// The row count of gid sets the size of the others.
+Gridpoints read_gridpoints(const Reader& r) {
+  Gridpoints gp;
   auto gid = r.dataset<std::int64_t>("/gridpoints/gid");
   const long ngp = static_cast<long>(gid.size());
-  m.gp.resize(gid.size());
-  m.gp.gid = gid;
-  gridpoint_datasets(m.gp, [&](const char* name, auto& v) {
+  gp.resize(gid.size());
+  gp.gid = gid;
+  gridpoint_datasets(gp, [&](const char* name, auto& v) {
     v = r.dataset<typename std::decay_t<decltype(v)>::value_type>(std::string("/gridpoints/") + name, ngp);
   });
-  m.gp.x = m.gp.x0;
-  m.gp.y = m.gp.y0;
+  gp.x = gp.x0;
+  gp.y = gp.y0;
+  return gp;
+}
 
+// Optional in the file: the reference area follows from the reference coordinates (zones with a
+// gridpoint out of range keep area 0; validate_case reports them).
+void reference_areas(const Gridpoints& gp, Zones& zones) {
+  const long ngp = static_cast<long>(gp.size());
+  for (std::size_t i = 0; i < zones.size(); ++i) {
+    const auto& t = zones.gp[i];
+    bool ok = true;
+    for (Index k : t) ok = ok && k >= 0 && k < ngp;
+    if (ok) zones.area0[i] = reference_area(gp, t);
+  }
+}
+
+Zones read_zones(const Reader& r, const Gridpoints& gp) {
+  Zones zones;
   auto zgid = r.dataset<std::int64_t>("/zones/gid");
   const long nz = static_cast<long>(zgid.size());
-  m.zones.resize(zgid.size());
-  m.zones.gid = zgid;
+  zones.resize(zgid.size());
+  zones.gid = zgid;
   auto zgp = r.dataset<Index>("/zones/gp", nz, 3);
-  for (long z = 0; z < nz; ++z) m.zones.gp[z] = {zgp[3 * z], zgp[3 * z + 1], zgp[3 * z + 2]};
-  m.zones.material = r.dataset<Index>("/zones/material", nz);
-  m.zones.block = r.dataset<Index>("/zones/block", nz);
-  zone_stress_datasets(m.zones, [&](const char* name, auto& v) {
+  for (long z = 0; z < nz; ++z) zones.gp[z] = {zgp[3 * z], zgp[3 * z + 1], zgp[3 * z + 2]};
+  zones.material = r.dataset<Index>("/zones/material", nz);
+  zones.block = r.dataset<Index>("/zones/block", nz);
+  zone_stress_datasets(zones, [&](const char* name, auto& v) {
     v = r.dataset<double>(std::string("/zones/") + name, nz, 1, true);
   });
-  const bool have_area = r.exists("/zones/area0");
-  if (have_area) {
-    m.zones.area0 = r.dataset<double>("/zones/area0", nz);
-  } else {
-    // Optional: the reference area follows from the reference coordinates (validated later).
-    for (long i = 0; i < nz; ++i) {
-      const auto& t = m.zones.gp[i];
-      bool ok = true;
-      for (Index k : t) ok = ok && k >= 0 && k < ngp;
-      if (ok)
-        m.zones.area0[i] = 0.5 * ((m.gp.x0[t[1]] - m.gp.x0[t[0]]) * (m.gp.y0[t[2]] - m.gp.y0[t[0]]) -
-                                  (m.gp.x0[t[2]] - m.gp.x0[t[0]]) * (m.gp.y0[t[1]] - m.gp.y0[t[0]]));
-    }
-  }
+  if (r.exists("/zones/area0"))
+    zones.area0 = r.dataset<double>("/zones/area0", nz);
+  else
+    reference_areas(gp, zones);
+  return zones;
+}
 
+Blocks read_blocks(const Reader& r) {
+  Blocks blocks;
   auto bgid = r.dataset<std::int64_t>("/blocks/gid");
   const long nb = static_cast<long>(bgid.size());
-  m.blocks.gid = bgid;
+  blocks.gid = bgid;
   for (auto k : r.dataset<std::uint8_t>("/blocks/kind", nb))
-    m.blocks.kind.push_back(enum_from<BlockKind>(r, "/blocks/kind", k, static_cast<std::uint8_t>(BlockKind::Generic)));
-  block_datasets(m.blocks, nb, [&](const char* name, auto& v, long rows) {
+    blocks.kind.push_back(enum_from<BlockKind>(r, "/blocks/kind", k, static_cast<std::uint8_t>(BlockKind::Generic)));
+  block_datasets(blocks, nb, [&](const char* name, auto& v, long rows) {
     v = r.dataset<Index>(std::string("/blocks/") + name, rows);
   });
+  return blocks;
+}
 
-  {
-    auto law = r.dataset<std::uint8_t>("/materials/zone/law");
-    const long n = static_cast<long>(law.size());
-    m.zone_materials.resize(law.size());
-    for (auto [name, member] : kZoneMaterialColumns) {
-      const auto v = r.dataset<double>(std::string("/materials/zone/") + name, n);
-      for (long i = 0; i < n; ++i) m.zone_materials[i].*member = v[i];
-    }
-    for (long i = 0; i < n; ++i) m.zone_materials[i].law = enum_from<ZoneLaw>(r, "/materials/zone/law", law[i], 1);
+std::vector<ZoneMaterial> read_zone_materials(const Reader& r) {
+  auto law = r.dataset<std::uint8_t>("/materials/zone/law");
+  const long n = static_cast<long>(law.size());
+  std::vector<ZoneMaterial> materials(law.size());
+  for (auto [name, member] : kZoneMaterialColumns) {
+    const auto v = r.dataset<double>(std::string("/materials/zone/") + name, n);
+    for (long i = 0; i < n; ++i) materials[i].*member = v[i];
   }
-  {
-    // The first column's length sets the number of joint materials.
-    const std::string first = std::string("/materials/joint/") + kJointMaterialColumns[0].first;
-    const long n = static_cast<long>(r.dataset<double>(first).size());
-    m.joint_materials.resize(n);
-    for (auto [name, member] : kJointMaterialColumns) {
-      const auto v = r.dataset<double>(std::string("/materials/joint/") + name, n);
-      for (long i = 0; i < n; ++i) m.joint_materials[i].*member = v[i];
-    }
+  for (long i = 0; i < n; ++i) materials[i].law = enum_from<ZoneLaw>(r, "/materials/zone/law", law[i], 1);
+  return materials;
+}
+
+// The first column's length sets the number of joint materials.
+std::vector<JointMaterial> read_joint_materials(const Reader& r) {
+  const std::string first = std::string("/materials/joint/") + kJointMaterialColumns[0].first;
+  const long n = static_cast<long>(r.dataset<double>(first).size());
+  std::vector<JointMaterial> materials(n);
+  for (auto [name, member] : kJointMaterialColumns) {
+    const auto v = r.dataset<double>(std::string("/materials/joint/") + name, n);
+    for (long i = 0; i < n; ++i) materials[i].*member = v[i];
   }
-  {
-    auto ij = r.dataset<Index>("/interfaces/interface_joint", 5);
-    for (int k = 0; k < 5; ++k) m.interface_joint[k] = ij[k];
+  return materials;
+}
+
+void read_interfaces(const Reader& r, Model& m) {
+  auto ij = r.dataset<Index>("/interfaces/interface_joint", 5);
+  for (int k = 0; k < 5; ++k) m.interface_joint[k] = ij[k];
+}
+
+std::vector<GridpointGroup> read_groups(const Reader& r) {
+  std::vector<GridpointGroup> groups;
+  auto g = r.open_group("/groups");
+  H5G_info_t info;
+  H5Gget_info(g, &info);
+  for (hsize_t i = 0; i < info.nlinks; ++i) {
+    char name[256];
+    const ssize_t len = H5Lget_name_by_idx(g, ".", H5_INDEX_NAME, H5_ITER_INC, i, name, sizeof name, H5P_DEFAULT);
+    if (len < 0 || len >= static_cast<ssize_t>(sizeof name)) r.fail("/groups", "unreadable group name");
+    groups.push_back({name, r.dataset<Index>("/groups/" + std::string(name))});
   }
-  {
-    auto g = r.open_group("/groups");
-    H5G_info_t info;
-    H5Gget_info(g, &info);
-    for (hsize_t i = 0; i < info.nlinks; ++i) {
-      char name[256];
-      const ssize_t len = H5Lget_name_by_idx(g, ".", H5_INDEX_NAME, H5_ITER_INC, i, name, sizeof name, H5P_DEFAULT);
-      if (len < 0 || len >= static_cast<ssize_t>(sizeof name)) r.fail("/groups", "unreadable group name");
-      c.groups.push_back({name, r.dataset<Index>("/groups/" + std::string(name))});
-    }
-  }
-  {
-    auto g = r.open_group("/stages");
-    const auto n = r.attr<std::int64_t>(g, "/stages", "count");
-    if (n < 0 || n > 100000) r.fail("/stages@count", "invalid count " + std::to_string(n));
-    for (std::int64_t i = 0; i < n; ++i) {
-      const std::string p = "/stages/" + numbered(i);
-      auto sg = r.open_group(p);
-      StageSpec s;
-      s.name = r.sattr(sg, p, "name");
-      s.kind = enum_from<StageKind>(r, p + "@kind", r.attr<std::uint8_t>(sg, p, "kind"), 1);
-      s.ratio_tolerance = r.attr<double>(sg, p, "ratio_tolerance");
-      s.max_steps = r.attr<std::int64_t>(sg, p, "max_steps");
-      s.load_group = r.sattr(sg, p, "load_group");
-      s.velocity_x = r.attr<double>(sg, p, "velocity_x");
-      s.velocity_y = r.attr<double>(sg, p, "velocity_y");
-      s.max_displacement = r.attr<double>(sg, p, "max_displacement");
-      s.load_drop = r.attr<double>(sg, p, "load_drop");
-      s.reset_displacements = r.attr<std::uint8_t>(sg, p, "reset_displacements") != 0;
-      c.stages.push_back(s);
-    }
-  }
-  {
-    auto g = r.open_group("/histories");
-    const auto n = r.attr<std::int64_t>(g, "/histories", "count");
-    if (n < 0 || n > 100000) r.fail("/histories@count", "invalid count " + std::to_string(n));
-    for (std::int64_t i = 0; i < n; ++i) {
-      const std::string p = "/histories/" + numbered(i);
-      auto hg = r.open_group(p);
-      HistorySpec h;
-      h.name = r.sattr(hg, p, "name");
-      h.kind = enum_from<HistoryKind>(r, p + "@kind", r.attr<std::uint8_t>(hg, p, "kind"),
-                                      static_cast<std::uint8_t>(HistoryKind::DampingAlpha));
-      h.group = r.sattr(hg, p, "group");
-      h.gridpoint = r.attr<std::int32_t>(hg, p, "gridpoint");
-      c.histories.push_back(h);
-    }
-  }
-  {
-    auto g = r.open_group("/params");
-    SolverParams& p = c.params;
-    p.timestep_factor = r.attr<double>(g, "/params", "timestep_factor");
-    p.damping = enum_from<DampingKind>(r, "/params@damping", r.attr<std::uint8_t>(g, "/params", "damping"), 2);
-    p.local_damping = r.attr<double>(g, "/params", "local_damping");
-    p.remap_fraction = r.attr<double>(g, "/params", "remap_fraction");
-    p.density_scaling = r.attr<double>(g, "/params", "density_scaling");
-    p.zone_formulation = enum_from<ZoneFormulation>(r, "/params@zone_formulation",
-                                                    r.attr<std::uint8_t>(g, "/params", "zone_formulation"), 1);
-    p.ratio_interval = r.attr<std::int64_t>(g, "/params", "ratio_interval");
-  }
+  return groups;
+}
+
+// The @count attribute of group `path`, bounded so that a damaged file cannot ask for a huge loop.
+std::int64_t read_count(const Reader& r, const std::string& path) {
+  auto g = r.open_group(path);
+  const auto n = r.attr<std::int64_t>(g, path, "count");
+  if (n < 0 || n > 100000) r.fail(path + "@count", "invalid count " + std::to_string(n));
+  return n;
+}
+
+StageSpec read_stage(const Reader& r, const std::string& p) {
+  auto sg = r.open_group(p);
+  StageSpec s;
+  s.name = r.sattr(sg, p, "name");
+  s.kind = enum_from<StageKind>(r, p + "@kind", r.attr<std::uint8_t>(sg, p, "kind"), 1);
+  s.ratio_tolerance = r.attr<double>(sg, p, "ratio_tolerance");
+  s.max_steps = r.attr<std::int64_t>(sg, p, "max_steps");
+  s.load_group = r.sattr(sg, p, "load_group");
+  s.velocity_x = r.attr<double>(sg, p, "velocity_x");
+  s.velocity_y = r.attr<double>(sg, p, "velocity_y");
+  s.max_displacement = r.attr<double>(sg, p, "max_displacement");
+  s.load_drop = r.attr<double>(sg, p, "load_drop");
+  s.reset_displacements = r.attr<std::uint8_t>(sg, p, "reset_displacements") != 0;
+  return s;
+}
+
+HistorySpec read_history(const Reader& r, const std::string& p) {
+  auto hg = r.open_group(p);
+  HistorySpec h;
+  h.name = r.sattr(hg, p, "name");
+  h.kind = enum_from<HistoryKind>(r, p + "@kind", r.attr<std::uint8_t>(hg, p, "kind"),
+                                  static_cast<std::uint8_t>(HistoryKind::DampingAlpha));
+  h.group = r.sattr(hg, p, "group");
+  h.gridpoint = r.attr<std::int32_t>(hg, p, "gridpoint");
+  return h;
+}
+
+SolverParams read_params(const Reader& r) {
+  auto g = r.open_group("/params");
+  SolverParams p;
+  p.timestep_factor = r.attr<double>(g, "/params", "timestep_factor");
+  p.damping = enum_from<DampingKind>(r, "/params@damping", r.attr<std::uint8_t>(g, "/params", "damping"), 2);
+  p.local_damping = r.attr<double>(g, "/params", "local_damping");
+  p.remap_fraction = r.attr<double>(g, "/params", "remap_fraction");
+  p.density_scaling = r.attr<double>(g, "/params", "density_scaling");
+  p.zone_formulation = enum_from<ZoneFormulation>(r, "/params@zone_formulation",
+                                                  r.attr<std::uint8_t>(g, "/params", "zone_formulation"), 1);
+  p.ratio_interval = r.attr<std::int64_t>(g, "/params", "ratio_interval");
+  return p;
+}
+
+// Read in this order, which decides which error a damaged file reports first.
+CaseSpec read_contents(const Reader& r) {
+  CaseSpec c;
+  Model& m = c.model;
+  read_root(r, c);
+  m.gp = read_gridpoints(r);
+  m.zones = read_zones(r, m.gp);
+  m.blocks = read_blocks(r);
+  m.zone_materials = read_zone_materials(r);
+  m.joint_materials = read_joint_materials(r);
+  read_interfaces(r, m);
+  c.groups = read_groups(r);
+  const std::int64_t nstages = read_count(r, "/stages");
+  for (std::int64_t i = 0; i < nstages; ++i) c.stages.push_back(read_stage(r, "/stages/" + numbered(i)));
+  const std::int64_t nhistories = read_count(r, "/histories");
+  for (std::int64_t i = 0; i < nhistories; ++i) c.histories.push_back(read_history(r, "/histories/" + numbered(i)));
+  c.params = read_params(r);
   return c;
 }
 
@@ -640,14 +707,12 @@ void no_overlapping_blocks(const Model& m) {
     }
   }
 }
-}  // namespace
 
-void validate_case(const CaseSpec& c) {
+void check_root(const CaseSpec& c) {
   const Model& m = c.model;
-  const std::size_t ngp = m.gp.size(), nz = m.zones.size(), nb = m.blocks.size();
-  if (ngp == 0) bad("/gridpoints", "empty model: no gridpoints");
-  if (nz == 0) bad("/zones", "empty model: no zones");
-  if (nb == 0) bad("/blocks", "empty model: no blocks");
+  if (m.gp.size() == 0) bad("/gridpoints", "empty model: no gridpoints");
+  if (m.zones.size() == 0) bad("/zones", "empty model: no zones");
+  if (m.blocks.size() == 0) bad("/blocks", "empty model: no blocks");
   finite_one("/@width", m.width);
   if (!(m.width > 0)) bad("/@width", "must be positive");
   finite_one("/@rounding", m.rounding);
@@ -663,9 +728,11 @@ void validate_case(const CaseSpec& c) {
       bad("/field_loads", "entry " + std::to_string(i) + " must be larger than entry " + std::to_string(i - 1) +
                               " (strictly increasing)");
   }
+}
 
-  // Gridpoints.
+void check_gridpoints(const Model& m) {
   const auto& g = m.gp;
+  const std::size_t ngp = g.size();
   for (auto* v : {&g.x0, &g.y0, &g.vx_fix, &g.vy_fix, &g.fx_load, &g.fy_load, &g.x, &g.y})
     if (v->size() != ngp) bad("/gridpoints", "arrays of different lengths");
   if (g.fix.size() != ngp || g.block.size() != ngp || g.gid.size() != ngp)
@@ -679,10 +746,13 @@ void validate_case(const CaseSpec& c) {
   finite_all("/gridpoints/fy_load", g.fy_load);
   for (std::size_t i = 0; i < ngp; ++i)
     if (g.fix[i] > kFixXY) bad("/gridpoints/fix", "entry " + std::to_string(i) + " has invalid bits " + std::to_string(g.fix[i]));
-  in_range("/gridpoints/block", g.block, nb, "blocks");
+  in_range("/gridpoints/block", g.block, m.blocks.size(), "blocks");
+}
 
-  // Zones.
+// Lengths, indices and finite values of the zone arrays.
+void check_zone_arrays(const Model& m) {
   const auto& z = m.zones;
+  const std::size_t ngp = m.gp.size(), nz = z.size();
   if (z.gid.size() != nz || z.material.size() != nz || z.block.size() != nz) bad("/zones", "arrays of different lengths");
   ids_are_indices("/zones/gid", z.gid);
   for (std::size_t i = 0; i < nz; ++i)
@@ -691,7 +761,7 @@ void validate_case(const CaseSpec& c) {
         bad("/zones/gp", "zone " + std::to_string(i) + " refers to gridpoint " + std::to_string(z.gp[i][k]) +
                              " (only " + std::to_string(ngp) + " gridpoints)");
   in_range("/zones/material", z.material, m.zone_materials.size(), "zone materials");
-  in_range("/zones/block", z.block, nb, "blocks");
+  in_range("/zones/block", z.block, m.blocks.size(), "blocks");
   for (auto* v : {&z.sxx, &z.syy, &z.sxy, &z.szz, &z.area0})
     if (v->size() != nz) bad("/zones", "arrays of different lengths");
   finite_all("/zones/sxx", z.sxx);
@@ -699,65 +769,91 @@ void validate_case(const CaseSpec& c) {
   finite_all("/zones/sxy", z.sxy);
   finite_all("/zones/szz", z.szz);
   finite_all("/zones/area0", z.area0);
-  for (std::size_t i = 0; i < nz; ++i) {
+}
+
+// Each zone: counter-clockwise, its gridpoints in its own block, a positive reference area.
+void check_zone_shapes(const Model& m) {
+  const auto& g = m.gp;
+  const auto& z = m.zones;
+  for (std::size_t i = 0; i < z.size(); ++i) {
     const auto& t = z.gp[i];
-    const double a = 0.5 * ((g.x0[t[1]] - g.x0[t[0]]) * (g.y0[t[2]] - g.y0[t[0]]) -
-                            (g.x0[t[2]] - g.x0[t[0]]) * (g.y0[t[1]] - g.y0[t[0]]));
+    const double a = reference_area(g, t);
     if (!(a > 0)) bad("/zones/gp", "zone " + std::to_string(i) + " has zero or negative area " + std::to_string(a) + " m^2 (gridpoints must be counter-clockwise)");
     for (int k = 0; k < 3; ++k)
       if (g.block[t[k]] != z.block[i])
         bad("/zones/gp", "zone " + std::to_string(i) + " uses gridpoint " + std::to_string(t[k]) + " of another block");
     if (!(z.area0[i] > 0)) bad("/zones/area0", "zone " + std::to_string(i) + " has zero or negative reference area");
   }
+}
 
-  // Blocks.
+// Shapes, CSR offsets and index ranges of the block arrays.
+void check_block_arrays(const Model& m) {
   const auto& b = m.blocks;
+  const std::size_t nb = b.size();
   ids_are_indices("/blocks/gid", b.gid);
   if (b.material.size() != nb) bad("/blocks/material", "wrong shape");
   if (b.kind.size() != nb) bad("/blocks/kind", "wrong shape");
   in_range("/blocks/material", b.material, m.zone_materials.size(), "zone materials");
   csr("/blocks/ring_offset", b.ring_offset, nb, b.ring_gp.size());
   csr("/blocks/zone_offset", b.zone_offset, nb, b.zone_list.size());
-  in_range("/blocks/ring_gp", b.ring_gp, ngp, "gridpoints");
-  in_range("/blocks/zone_list", b.zone_list, nz, "zones");
-  for (std::size_t k = 0; k < nb; ++k) {
-    const Index r0 = b.ring_offset[k], r1 = b.ring_offset[k + 1];
-    if (r1 - r0 < 3) bad("/blocks/ring_offset", "block " + std::to_string(k) + " has fewer than 3 boundary gridpoints");
-    double area2 = 0;
-    for (Index r = r0; r < r1; ++r) {
-      const Index p = b.ring_gp[r], q = b.ring_gp[r + 1 < r1 ? r + 1 : r0];
-      if (g.block[p] != static_cast<Index>(k))
-        bad("/blocks/ring_gp", "block " + std::to_string(k) + " lists gridpoint " + std::to_string(p) + " of block " + std::to_string(g.block[p]));
-      area2 += g.x0[p] * g.y0[q] - g.x0[q] * g.y0[p];
-    }
-    if (!(area2 > 0)) bad("/blocks/ring_gp", "block " + std::to_string(k) + " boundary ring is not counter-clockwise");
-    double zone_area = 0;
-    for (Index r = b.zone_offset[k]; r < b.zone_offset[k + 1]; ++r) {
-      if (z.block[b.zone_list[r]] != static_cast<Index>(k))
-        bad("/blocks/zone_list", "block " + std::to_string(k) + " lists zone " + std::to_string(b.zone_list[r]) + " of another block");
-      const auto& t = z.gp[b.zone_list[r]];
-      zone_area += 0.5 * ((g.x0[t[1]] - g.x0[t[0]]) * (g.y0[t[2]] - g.y0[t[0]]) -
-                          (g.x0[t[2]] - g.x0[t[0]]) * (g.y0[t[1]] - g.y0[t[0]]));
-    }
-    // The zones must fill the ring: the overlap test below works on zones, contacts on rings.
-    // 1e-9 relative: round-off of a sum of many small areas, not a missing zone.
-    if (std::abs(zone_area - 0.5 * area2) > 1e-9 * 0.5 * area2)
-      bad("/blocks/zone_list", "block " + std::to_string(k) + ": its zones cover " + std::to_string(zone_area) +
-                                   " m^2 but its ring encloses " + std::to_string(0.5 * area2) + " m^2");
-  }
-  // Zones listed by no block or by two blocks would be missed or doubled.
-  if (b.zone_list.size() != nz) bad("/blocks/zone_list", std::to_string(b.zone_list.size()) + " entries for " + std::to_string(nz) + " zones");
-  {
-    std::vector<char> listed(nz, 0);
-    for (Index e : b.zone_list)
-      if (listed[e]++) bad("/blocks/zone_list", "zone " + std::to_string(e) + " is listed twice");
-  }
-  no_overlapping_blocks(m);
+  in_range("/blocks/ring_gp", b.ring_gp, m.gp.size(), "gridpoints");
+  in_range("/blocks/zone_list", b.zone_list, m.zones.size(), "zones");
+}
 
-  // Materials.
-  if (m.zone_materials.empty()) bad("/materials/zone", "no zone materials");
-  for (std::size_t i = 0; i < m.zone_materials.size(); ++i) {
-    const auto& zm = m.zone_materials[i];
+// Block k's ring: at least 3 of its own gridpoints, counter-clockwise. Returns twice its area.
+double check_block_ring(const Model& m, std::size_t k) {
+  const auto& b = m.blocks;
+  const auto& g = m.gp;
+  const Index r0 = b.ring_offset[k], r1 = b.ring_offset[k + 1];
+  if (r1 - r0 < 3) bad("/blocks/ring_offset", "block " + std::to_string(k) + " has fewer than 3 boundary gridpoints");
+  double area2 = 0;
+  for (Index r = r0; r < r1; ++r) {
+    const Index p = b.ring_gp[r], q = b.ring_gp[r + 1 < r1 ? r + 1 : r0];
+    if (g.block[p] != static_cast<Index>(k))
+      bad("/blocks/ring_gp", "block " + std::to_string(k) + " lists gridpoint " + std::to_string(p) + " of block " + std::to_string(g.block[p]));
+    area2 += g.x0[p] * g.y0[q] - g.x0[q] * g.y0[p];
+  }
+  if (!(area2 > 0)) bad("/blocks/ring_gp", "block " + std::to_string(k) + " boundary ring is not counter-clockwise");
+  return area2;
+}
+
+// Block k's zones: its own, and they fill its ring (the overlap test works on zones, contacts on
+// rings). 1e-9 relative: round-off of a sum of many small areas, not a missing zone.
+void check_block_zones(const Model& m, std::size_t k, double ring_area2) {
+  const auto& b = m.blocks;
+  const auto& z = m.zones;
+  double zone_area = 0;
+  for (Index r = b.zone_offset[k]; r < b.zone_offset[k + 1]; ++r) {
+    if (z.block[b.zone_list[r]] != static_cast<Index>(k))
+      bad("/blocks/zone_list", "block " + std::to_string(k) + " lists zone " + std::to_string(b.zone_list[r]) + " of another block");
+    zone_area += reference_area(m.gp, z.gp[b.zone_list[r]]);
+  }
+  if (std::abs(zone_area - 0.5 * ring_area2) > 1e-9 * 0.5 * ring_area2)
+    bad("/blocks/zone_list", "block " + std::to_string(k) + ": its zones cover " + std::to_string(zone_area) +
+                                 " m^2 but its ring encloses " + std::to_string(0.5 * ring_area2) + " m^2");
+}
+
+// Zones listed by no block or by two blocks would be missed or doubled.
+void check_zones_listed_once(const Model& m) {
+  const auto& list = m.blocks.zone_list;
+  const std::size_t nz = m.zones.size();
+  if (list.size() != nz) bad("/blocks/zone_list", std::to_string(list.size()) + " entries for " + std::to_string(nz) + " zones");
+  std::vector<char> listed(nz, 0);
+  for (Index e : list)
+    if (listed[e]++) bad("/blocks/zone_list", "zone " + std::to_string(e) + " is listed twice");
+}
+
+void check_blocks(const Model& m) {
+  check_block_arrays(m);
+  for (std::size_t k = 0; k < m.blocks.size(); ++k) check_block_zones(m, k, check_block_ring(m, k));
+  check_zones_listed_once(m);
+  no_overlapping_blocks(m);
+}
+
+void check_zone_materials(const std::vector<ZoneMaterial>& materials) {
+  if (materials.empty()) bad("/materials/zone", "no zone materials");
+  for (std::size_t i = 0; i < materials.size(); ++i) {
+    const auto& zm = materials[i];
     const std::string id = " of material " + std::to_string(i);
     for (double v : {zm.density, zm.young, zm.poisson, zm.friction_deg, zm.cohesion, zm.tension, zm.dilation_deg})
       if (!std::isfinite(v)) bad("/materials/zone", "a value" + id + " is not finite");
@@ -769,8 +865,11 @@ void validate_case(const CaseSpec& c) {
     if (zm.cohesion < 0) bad("/materials/zone/cohesion", "negative cohesion" + id);
     if (zm.tension < 0) bad("/materials/zone/tension", "negative tension" + id);
   }
-  for (std::size_t i = 0; i < m.joint_materials.size(); ++i) {
-    const auto& j = m.joint_materials[i];
+}
+
+void check_joint_materials(const std::vector<JointMaterial>& materials) {
+  for (std::size_t i = 0; i < materials.size(); ++i) {
+    const auto& j = materials[i];
     const std::string id = " of joint material " + std::to_string(i);
     for (double v : {j.kn, j.ks, j.friction_deg, j.cohesion, j.tension, j.dilation_deg, j.friction_res_deg, j.cohesion_res, j.tension_res})
       if (!std::isfinite(v)) bad("/materials/joint", "a value" + id + " is not finite");
@@ -783,13 +882,17 @@ void validate_case(const CaseSpec& c) {
     if (j.cohesion < 0 || j.cohesion_res < 0) bad("/materials/joint/cohesion", "negative cohesion" + id);
     if (j.tension < 0 || j.tension_res < 0) bad("/materials/joint/tension", "negative tension" + id);
   }
+}
+
+// Joint indices in range, and every interface kind that two present block kinds could form has a
+// joint material.
+void check_interfaces(const Model& m) {
   for (int k = 0; k < 5; ++k) {
     const Index j = m.interface_joint[k];
     if (j < -1 || j >= static_cast<Index>(m.joint_materials.size()))
       bad("/interfaces/interface_joint", "entry " + std::to_string(k) + " = " + std::to_string(j) + " is out of range");
   }
-  // Every interface kind that two present block kinds could form needs a joint material.
-  std::set<BlockKind> kinds(b.kind.begin(), b.kind.end());
+  std::set<BlockKind> kinds(m.blocks.kind.begin(), m.blocks.kind.end());
   for (BlockKind ka : kinds)
     for (BlockKind kb : kinds) {
       if (ka == kb && ka != BlockKind::Voussoir && ka != BlockKind::Cell) continue;  // e.g. two abutments never touch
@@ -800,14 +903,18 @@ void validate_case(const CaseSpec& c) {
                                                " although blocks of kinds " + std::to_string(static_cast<int>(ka)) + " and " +
                                                std::to_string(static_cast<int>(kb)) + " are present");
     }
+}
 
-  // Groups, stages, histories.
+void check_groups(const CaseSpec& c) {
   std::set<std::string> names;
   for (const auto& gr : c.groups) {
     if (gr.name.empty() || gr.name.find('/') != std::string::npos) bad("/groups", "invalid group name \"" + gr.name + "\"");
     if (!names.insert(gr.name).second) bad("/groups/" + gr.name, "duplicate group");
-    in_range("/groups/" + gr.name, gr.gp, ngp, "gridpoints");
+    in_range("/groups/" + gr.name, gr.gp, c.model.gp.size(), "gridpoints");
   }
+}
+
+void check_stages(const CaseSpec& c) {
   for (std::size_t i = 0; i < c.stages.size(); ++i) {
     const auto& s = c.stages[i];
     const std::string p = "/stages/" + numbered(i);
@@ -819,19 +926,24 @@ void validate_case(const CaseSpec& c) {
     if (s.max_displacement < 0) bad(p + "@max_displacement", "must not be negative");
     if (s.load_drop < 0 || s.load_drop >= 1) bad(p + "@load_drop", "must be in [0, 1)");
   }
-  std::set<std::string> hnames;
+}
+
+void check_histories(const CaseSpec& c) {
+  std::set<std::string> names;
   for (std::size_t i = 0; i < c.histories.size(); ++i) {
     const auto& h = c.histories[i];
     const std::string p = "/histories/" + numbered(i);
-    if (h.name.empty() || !hnames.insert(h.name).second) bad(p + "@name", "empty or duplicate history name \"" + h.name + "\"");
+    if (h.name.empty() || !names.insert(h.name).second) bad(p + "@name", "empty or duplicate history name \"" + h.name + "\"");
     const bool group_kind = h.kind == HistoryKind::GroupReactionX || h.kind == HistoryKind::GroupReactionY ||
                             h.kind == HistoryKind::GroupDisplacementX || h.kind == HistoryKind::GroupDisplacementY;
     const bool gp_kind = h.kind == HistoryKind::GridpointUx || h.kind == HistoryKind::GridpointUy;
     if (group_kind && !c.group(h.group)) bad(p + "@group", "no group \"" + h.group + "\"");
-    if (gp_kind && (h.gridpoint < 0 || static_cast<std::size_t>(h.gridpoint) >= ngp))
+    if (gp_kind && (h.gridpoint < 0 || static_cast<std::size_t>(h.gridpoint) >= c.model.gp.size()))
       bad(p + "@gridpoint", "gridpoint " + std::to_string(h.gridpoint) + " out of range");
   }
-  const auto& sp = c.params;
+}
+
+void check_params(const SolverParams& sp) {
   for (double v : {sp.timestep_factor, sp.local_damping, sp.remap_fraction, sp.density_scaling})
     if (!std::isfinite(v)) bad("/params", "a value is not finite");
   if (!(sp.timestep_factor > 0 && sp.timestep_factor <= 1)) bad("/params@timestep_factor", "must be in (0, 1]");
@@ -839,6 +951,24 @@ void validate_case(const CaseSpec& c) {
   if (!(sp.remap_fraction > 0 && sp.remap_fraction < 1)) bad("/params@remap_fraction", "must be in (0, 1)");
   if (sp.density_scaling < 0) bad("/params@density_scaling", "must not be negative");
   if (sp.ratio_interval <= 0) bad("/params@ratio_interval", "must be positive");
+}
+}  // namespace
+
+// Checked in this order, which decides which error is reported first; each check may rely on the
+// ones before it (e.g. zone shapes index gridpoints only after the indices are checked).
+void validate_case(const CaseSpec& c) {
+  check_root(c);
+  check_gridpoints(c.model);
+  check_zone_arrays(c.model);
+  check_zone_shapes(c.model);
+  check_blocks(c.model);
+  check_zone_materials(c.model.zone_materials);
+  check_joint_materials(c.model.joint_materials);
+  check_interfaces(c.model);
+  check_groups(c);
+  check_stages(c);
+  check_histories(c);
+  check_params(c.params);
 }
 
 void write_case(const CaseSpec& c, const std::string& path) {
