@@ -222,14 +222,9 @@ double triangle_min_angle_deg(const Point2& a, const Point2& b, const Point2& c)
   return std::min({angle(a, b, c), angle(b, c, a), angle(c, a, b)}) * 180.0 / std::numbers::pi;
 }
 
-}  // namespace
-
-MeshReport mesh_blocks(const std::vector<BlockOutline>& blocks, const MeshParams& p, Model& m) {
-  validate(blocks, p);
-  const Outlines outlines = conform_outlines(blocks);
-  const std::size_t nb = blocks.size();
-
-  CDT cdt;
+// The outline points inserted into `cdt`, and the outline edges as constraints. Returns the vertex
+// of each outline point.
+std::vector<VertexHandle> insert_outlines(const Outlines& outlines, CDT& cdt) {
   std::vector<VertexHandle> vertex(outlines.point.size());
   FaceHandle hint;
   for (std::size_t i = 0; i < outlines.point.size(); ++i) {
@@ -241,42 +236,42 @@ MeshReport mesh_blocks(const std::vector<BlockOutline>& blocks, const MeshParams
   // Crossing constraints make the triangulation insert their intersection points.
   if (cdt.number_of_vertices() != outlines.point.size())
     throw InputError("mesh_blocks: block outlines cross each other (blocks overlap)");
+  return vertex;
+}
 
-  // Every face gets the block it lies in by flooding from the left side of the block's first outline
-  // edge without crossing constraints; a face reached from two blocks means the blocks overlap.
+// The faces of each block, found by flooding from start[b] (the face left of the block's first
+// outline edge) without crossing constraints; each face's info() becomes its block (-1: none). A face
+// reached from two blocks, or the outside reached from a block, means that blocks overlap.
+std::vector<std::vector<FaceHandle>> classify_faces(CDT& cdt, const std::vector<FaceHandle>& start) {
+  const std::size_t nb = start.size();
   std::vector<std::vector<FaceHandle>> block_faces(nb);
-  auto classify = [&](const std::vector<FaceHandle>& start) {
-    for (auto f = cdt.all_faces_begin(); f != cdt.all_faces_end(); ++f) f->info() = -1;
-    for (std::size_t b = 0; b < nb; ++b) {
-      block_faces[b].clear();
-      std::deque<FaceHandle> queue{start[b]};
-      if (cdt.is_infinite(start[b])) throw std::logic_error("mesh_blocks: block outside the triangulation");
-      start[b]->info() = static_cast<int>(b);
-      while (!queue.empty()) {
-        const FaceHandle f = queue.front();
-        queue.pop_front();
-        block_faces[b].push_back(f);
-        for (int i = 0; i < 3; ++i) {
-          if (f->is_constrained(i)) continue;
-          const FaceHandle g = f->neighbor(i);
-          if (g->info() == static_cast<int>(b)) continue;
-          if (g->info() >= 0 || cdt.is_infinite(g))
-            throw InputError("mesh_blocks: block " + std::to_string(b) + " overlaps " +
-                             (cdt.is_infinite(g) ? std::string("the outside") : "block " + std::to_string(g->info())));
-          g->info() = static_cast<int>(b);
-          queue.push_back(g);
-        }
+  for (auto f = cdt.all_faces_begin(); f != cdt.all_faces_end(); ++f) f->info() = -1;
+  for (std::size_t b = 0; b < nb; ++b) {
+    std::deque<FaceHandle> queue{start[b]};
+    if (cdt.is_infinite(start[b])) throw std::logic_error("mesh_blocks: block outside the triangulation");
+    start[b]->info() = static_cast<int>(b);
+    while (!queue.empty()) {
+      const FaceHandle f = queue.front();
+      queue.pop_front();
+      block_faces[b].push_back(f);
+      for (int i = 0; i < 3; ++i) {
+        if (f->is_constrained(i)) continue;
+        const FaceHandle g = f->neighbor(i);
+        if (g->info() == static_cast<int>(b)) continue;
+        if (g->info() >= 0 || cdt.is_infinite(g))
+          throw InputError("mesh_blocks: block " + std::to_string(b) + " overlaps " +
+                           (cdt.is_infinite(g) ? std::string("the outside") : "block " + std::to_string(g->info())));
+        g->info() = static_cast<int>(b);
+        queue.push_back(g);
       }
     }
-  };
-  {
-    std::vector<FaceHandle> start(nb);
-    for (std::size_t b = 0; b < nb; ++b)
-      start[b] = left_face(cdt, vertex[outlines.ring[b][0]], vertex[outlines.ring[b][1]]);
-    classify(start);
   }
-  // A block whose faces do not fill its outline has another block inside it.
-  for (std::size_t b = 0; b < nb; ++b) {
+  return block_faces;
+}
+
+// A block whose faces do not fill its outline has another block inside it.
+void check_no_nested_blocks(const std::vector<BlockOutline>& blocks, const std::vector<std::vector<FaceHandle>>& block_faces) {
+  for (std::size_t b = 0; b < blocks.size(); ++b) {
     double area = 0;
     for (const auto& f : block_faces[b])
       area += polygon_area({{f->vertex(0)->point().x(), f->vertex(0)->point().y()},
@@ -286,39 +281,61 @@ MeshReport mesh_blocks(const std::vector<BlockOutline>& blocks, const MeshParams
     if (std::abs(area - outline_area) > 1e-9 * outline_area)
       throw InputError("mesh_blocks: block " + std::to_string(b) + " contains another block");
   }
+}
+
+// The blocks' faces in the conforming triangulation of the outlines (before refinement); marks the
+// faces inside blocks as the mesher's domain.
+void mark_domain(const std::vector<BlockOutline>& blocks, const Outlines& outlines, const std::vector<VertexHandle>& vertex,
+                 CDT& cdt) {
+  std::vector<FaceHandle> start(blocks.size());
+  for (std::size_t b = 0; b < blocks.size(); ++b)
+    start[b] = left_face(cdt, vertex[outlines.ring[b][0]], vertex[outlines.ring[b][1]]);
+  check_no_nested_blocks(blocks, classify_faces(cdt, start));
   for (auto f = cdt.all_faces_begin(); f != cdt.all_faces_end(); ++f) f->set_in_domain(f->info() >= 0);
+}
 
-  // Shape bound of CGAL's criteria is the squared sine of the smallest angle; size bound is the
-  // longest edge.
+// Shape bound of CGAL's criteria is the squared sine of the smallest angle; size bound is the
+// longest edge.
+void refine(const MeshParams& p, CDT& cdt) {
   const double sine = std::sin(p.min_angle_deg * std::numbers::pi / 180.0);
-  if (nb > 0) CGAL::refine_Delaunay_mesh_2(cdt, Criteria(sine * sine, p.zone_size), true);
+  CGAL::refine_Delaunay_mesh_2(cdt, Criteria(sine * sine, p.zone_size), true);
+}
 
-  // Boundary rings through all Steiner points, then the faces of each block again (the mesher
-  // replaced many of them).
-  std::vector<std::vector<VertexHandle>> ring(nb);
+// The refined triangulation seen block by block: boundary rings through all Steiner points, and the
+// faces of each block (found again: the mesher replaced many of them).
+struct BlockMesh {
+  std::vector<std::vector<VertexHandle>> ring;
+  std::vector<std::vector<FaceHandle>> faces;
+};
+
+BlockMesh block_mesh(const Outlines& outlines, const std::vector<VertexHandle>& vertex, CDT& cdt) {
+  const std::size_t nb = outlines.ring.size();
+  BlockMesh bm;
+  bm.ring.resize(nb);
   std::vector<FaceHandle> start(nb);
   for (std::size_t b = 0; b < nb; ++b) {
     const auto& r = outlines.ring[b];
-    for (std::size_t i = 0; i < r.size(); ++i) append_chain(cdt, vertex[r[i]], vertex[r[(i + 1) % r.size()]], ring[b]);
-    start[b] = left_face(cdt, ring[b][0], ring[b][1]);
+    for (std::size_t i = 0; i < r.size(); ++i) append_chain(cdt, vertex[r[i]], vertex[r[(i + 1) % r.size()]], bm.ring[b]);
+    start[b] = left_face(cdt, bm.ring[b][0], bm.ring[b][1]);
   }
-  classify(start);
+  bm.faces = classify_faces(cdt, start);
+  return bm;
+}
 
+// Gridpoints per block: boundary ring first, then interior points sorted by coordinates. Numbers the
+// triangulation's vertices (info()) on the way.
+std::vector<std::vector<VertexHandle>> block_gridpoints(const BlockMesh& bm, CDT& cdt) {
   int nv = 0;
   for (auto v = cdt.finite_vertices_begin(); v != cdt.finite_vertices_end(); ++v) v->info() = nv++;
   std::vector<int> stamp(nv, -1);
-  std::vector<Index> local(nv, -1);
-
-  std::size_t ngp = 0, nzones = 0;
-  for (std::size_t b = 0; b < nb; ++b) nzones += block_faces[b].size();
-  // Gridpoints per block: boundary ring first, then interior points sorted by coordinates.
+  const std::size_t nb = bm.ring.size();
   std::vector<std::vector<VertexHandle>> block_gp(nb);
   for (std::size_t b = 0; b < nb; ++b) {
     auto& list = block_gp[b];
-    list = ring[b];
-    for (const auto& v : ring[b]) stamp[v->info()] = static_cast<int>(b);
+    list = bm.ring[b];
+    for (const auto& v : bm.ring[b]) stamp[v->info()] = static_cast<int>(b);
     const std::size_t nring = list.size();
-    for (const auto& f : block_faces[b])
+    for (const auto& f : bm.faces[b])
       for (int i = 0; i < 3; ++i)
         if (stamp[f->vertex(i)->info()] != static_cast<int>(b)) {
           stamp[f->vertex(i)->info()] = static_cast<int>(b);
@@ -327,9 +344,11 @@ MeshReport mesh_blocks(const std::vector<BlockOutline>& blocks, const MeshParams
     std::sort(list.begin() + static_cast<std::ptrdiff_t>(nring), list.end(), [](const VertexHandle& u, const VertexHandle& w) {
       return std::pair{u->point().x(), u->point().y()} < std::pair{w->point().x(), w->point().y()};
     });
-    ngp += list.size();
   }
+  return block_gp;
+}
 
+void reset_model(Model& m, std::size_t ngp, std::size_t nzones, std::size_t nb) {
   m.gp = Gridpoints{};
   m.zones = Zones{};
   m.blocks = Blocks{};
@@ -340,53 +359,97 @@ MeshReport mesh_blocks(const std::vector<BlockOutline>& blocks, const MeshParams
   m.blocks.material.resize(nb);
   m.blocks.ring_offset.assign(nb + 1, 0);
   m.blocks.zone_offset.assign(nb + 1, 0);
+}
 
+MeshReport empty_report() {
   MeshReport report;
   report.smallest_zone_area = std::numeric_limits<double>::infinity();
   report.shortest_edge = std::numeric_limits<double>::infinity();
   report.min_angle_deg = 180.0;
   report.max_edge = 0.0;
+  return report;
+}
+
+// Block b's gridpoints appended to the model from index g on; local[v->info()] becomes each one's index.
+void add_block_gridpoints(const std::vector<VertexHandle>& gps, Index bi, Index& g, std::vector<Index>& local, Model& m) {
+  for (const auto& v : gps) {
+    local[v->info()] = g;
+    m.gp.gid[g] = g;
+    m.gp.x[g] = m.gp.x0[g] = v->point().x();
+    m.gp.y[g] = m.gp.y0[g] = v->point().y();
+    m.gp.block[g] = bi;
+    ++g;
+  }
+}
+
+void add_block_ring(const std::vector<VertexHandle>& ring, const std::vector<Index>& local, Model& m, MeshReport& report) {
+  for (std::size_t i = 0; i < ring.size(); ++i) {
+    const Index a = local[ring[i]->info()];
+    m.blocks.ring_gp.push_back(a);
+    const Index c = local[ring[(i + 1) % ring.size()]->info()];
+    report.shortest_edge = std::min(report.shortest_edge, std::hypot(m.gp.x[a] - m.gp.x[c], m.gp.y[a] - m.gp.y[c]));
+  }
+}
+
+// Block bi's faces appended to the model as zones from index z on.
+void add_block_zones(const std::vector<FaceHandle>& faces, const BlockOutline& block, Index bi, const std::vector<Index>& local,
+                     Index& z, Model& m, MeshReport& report) {
+  for (const auto& f : faces) {
+    std::array<Index, 3> t{local[f->vertex(0)->info()], local[f->vertex(1)->info()], local[f->vertex(2)->info()]};
+    std::array<Point2, 3> q;
+    for (int i = 0; i < 3; ++i) q[i] = {m.gp.x[t[i]], m.gp.y[t[i]]};
+    const double area = polygon_area(Polygon(q.begin(), q.end()));
+    m.zones.gid[z] = z;
+    m.zones.gp[z] = t;
+    m.zones.material[z] = block.material;
+    m.zones.block[z] = bi;
+    m.zones.area0[z] = area;
+    m.blocks.zone_list.push_back(z);
+    report.smallest_zone_area = std::min(report.smallest_zone_area, area);
+    report.min_angle_deg = std::min(report.min_angle_deg, triangle_min_angle_deg(q[0], q[1], q[2]));
+    for (int i = 0; i < 3; ++i) report.max_edge = std::max(report.max_edge, distance(q[i], q[(i + 1) % 3]));
+    ++z;
+  }
+}
+
+// The model's gridpoints, zones and blocks from the block mesh; returns the mesh quality figures.
+MeshReport fill_model(const std::vector<BlockOutline>& blocks, const BlockMesh& bm,
+                      const std::vector<std::vector<VertexHandle>>& block_gp, std::size_t nvertices, Model& m) {
+  const std::size_t nb = blocks.size();
+  std::size_t ngp = 0, nzones = 0;
+  for (std::size_t b = 0; b < nb; ++b) nzones += bm.faces[b].size();
+  for (std::size_t b = 0; b < nb; ++b) ngp += block_gp[b].size();
+  reset_model(m, ngp, nzones, nb);
+  std::vector<Index> local(nvertices, -1);
+  MeshReport report = empty_report();
   Index g = 0, z = 0;
   for (std::size_t b = 0; b < nb; ++b) {
     const Index bi = static_cast<Index>(b);
     m.blocks.gid[b] = bi;
     m.blocks.kind[b] = blocks[b].kind;
     m.blocks.material[b] = blocks[b].material;
-    for (const auto& v : block_gp[b]) {
-      local[v->info()] = g;
-      m.gp.gid[g] = g;
-      m.gp.x[g] = m.gp.x0[g] = v->point().x();
-      m.gp.y[g] = m.gp.y0[g] = v->point().y();
-      m.gp.block[g] = bi;
-      ++g;
-    }
-    for (std::size_t i = 0; i < ring[b].size(); ++i) {
-      const Index a = local[ring[b][i]->info()];
-      m.blocks.ring_gp.push_back(a);
-      const Index c = local[ring[b][(i + 1) % ring[b].size()]->info()];
-      report.shortest_edge = std::min(report.shortest_edge, std::hypot(m.gp.x[a] - m.gp.x[c], m.gp.y[a] - m.gp.y[c]));
-    }
+    add_block_gridpoints(block_gp[b], bi, g, local, m);
+    add_block_ring(bm.ring[b], local, m, report);
     m.blocks.ring_offset[b + 1] = static_cast<Index>(m.blocks.ring_gp.size());
-    for (const auto& f : block_faces[b]) {
-      std::array<Index, 3> t{local[f->vertex(0)->info()], local[f->vertex(1)->info()], local[f->vertex(2)->info()]};
-      std::array<Point2, 3> q;
-      for (int i = 0; i < 3; ++i) q[i] = {m.gp.x[t[i]], m.gp.y[t[i]]};
-      const double area = polygon_area(Polygon(q.begin(), q.end()));
-      m.zones.gid[z] = z;
-      m.zones.gp[z] = t;
-      m.zones.material[z] = blocks[b].material;
-      m.zones.block[z] = bi;
-      m.zones.area0[z] = area;
-      m.blocks.zone_list.push_back(z);
-      report.smallest_zone_area = std::min(report.smallest_zone_area, area);
-      report.min_angle_deg = std::min(report.min_angle_deg, triangle_min_angle_deg(q[0], q[1], q[2]));
-      for (int i = 0; i < 3; ++i) report.max_edge = std::max(report.max_edge, distance(q[i], q[(i + 1) % 3]));
-      ++z;
-    }
+    add_block_zones(bm.faces[b], blocks[b], bi, local, z, m, report);
     m.blocks.zone_offset[b + 1] = static_cast<Index>(m.blocks.zone_list.size());
   }
-  if (nb == 0) report = MeshReport{};
   return report;
+}
+
+}  // namespace
+
+MeshReport mesh_blocks(const std::vector<BlockOutline>& blocks, const MeshParams& p, Model& m) {
+  validate(blocks, p);
+  const Outlines outlines = conform_outlines(blocks);
+  CDT cdt;
+  const std::vector<VertexHandle> vertex = insert_outlines(outlines, cdt);
+  mark_domain(blocks, outlines, vertex, cdt);
+  if (!blocks.empty()) refine(p, cdt);
+  const BlockMesh bm = block_mesh(outlines, vertex, cdt);
+  const auto block_gp = block_gridpoints(bm, cdt);
+  const MeshReport report = fill_model(blocks, bm, block_gp, cdt.number_of_vertices(), m);
+  return blocks.empty() ? MeshReport{} : report;
 }
 
 }  // namespace archdem
