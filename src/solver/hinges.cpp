@@ -7,6 +7,9 @@
 #include <array>
 #include <cmath>
 #include <map>
+#include <optional>
+#include <utility>
+#include <vector>
 
 namespace archdem {
 
@@ -20,33 +23,39 @@ bool ring_pair(BlockKind a, BlockKind b) {
   return (va && vb) || (va && support_kind(b)) || (vb && support_kind(a));
 }
 
-}  // namespace
+using JointsByPair = std::map<std::pair<Index, Index>, RingJoint>;
 
-std::vector<RingJoint> ring_joints(const Model& m) {
-  const Gridpoints& p = m.gp;
-  const Blocks& bl = m.blocks;
-  // Boundary gridpoints of the blocks that can form ring joints, sorted by reference x.
+// Boundary gridpoints of the blocks that can form ring joints.
+std::vector<Index> ring_boundary_gridpoints(const Blocks& bl) {
   std::vector<Index> bnd;
-  double xmin = 0, xmax = 0, ymin = 0, ymax = 0;
   for (std::size_t b = 0; b < bl.size(); ++b) {
     if (!ring_kind(bl.kind[b])) continue;
     for (Index r = bl.ring_offset[b]; r < bl.ring_offset[b + 1]; ++r) bnd.push_back(bl.ring_gp[r]);
   }
-  if (bnd.empty()) return {};
-  xmin = xmax = p.x0[bnd[0]];
-  ymin = ymax = p.y0[bnd[0]];
+  return bnd;
+}
+
+// Copies of one mesh point are bitwise equal (src/geometry/mesh.cpp); the tolerance, 1e-9 of the
+// extent of `bnd` (not empty), only absorbs the rounding of synthetic models that compute a point
+// twice (cos(pi) etc.), and is far below any mesh spacing.
+double matching_tolerance(const Gridpoints& p, const std::vector<Index>& bnd) {
+  double xmin = p.x0[bnd[0]], xmax = xmin, ymin = p.y0[bnd[0]], ymax = ymin;
   for (Index g : bnd) {
     xmin = std::min(xmin, p.x0[g]); xmax = std::max(xmax, p.x0[g]);
     ymin = std::min(ymin, p.y0[g]); ymax = std::max(ymax, p.y0[g]);
   }
-  // Copies of one mesh point are bitwise equal (src/geometry/mesh.cpp); the tolerance, 1e-9 of the
-  // extent, only absorbs the rounding of synthetic models that compute a point twice (cos(pi) etc.),
-  // and is far below any mesh spacing.
-  const double tol = 1e-9 * std::max(1.0, std::hypot(xmax - xmin, ymax - ymin));
+  return 1e-9 * std::max(1.0, std::hypot(xmax - xmin, ymax - ymin));
+}
+
+// The joints between ring blocks: coinciding gridpoints of two blocks of a ring pair, matched by a
+// sweep over `bnd` sorted by reference x. A joint has a length: two pairs at least.
+JointsByPair matched_faces(const Model& m, std::vector<Index> bnd, double tol) {
+  const Gridpoints& p = m.gp;
+  const Blocks& bl = m.blocks;
   std::sort(bnd.begin(), bnd.end(), [&](Index a, Index b) {
     return p.x0[a] != p.x0[b] ? p.x0[a] < p.x0[b] : (p.y0[a] != p.y0[b] ? p.y0[a] < p.y0[b] : a < b);
   });
-  std::map<std::pair<Index, Index>, RingJoint> by_pair;
+  JointsByPair by_pair;
   for (std::size_t i = 0; i < bnd.size(); ++i)
     for (std::size_t k = i + 1; k < bnd.size() && p.x0[bnd[k]] - p.x0[bnd[i]] <= tol; ++k) {
       const Index g = bnd[i], h = bnd[k];
@@ -58,12 +67,15 @@ std::vector<RingJoint> ring_joints(const Model& m) {
       j.face_lo.push_back(a < b ? g : h);
       j.face_hi.push_back(a < b ? h : g);
     }
-  for (auto it = by_pair.begin(); it != by_pair.end();)  // a joint has a length: two pairs at least
+  for (auto it = by_pair.begin(); it != by_pair.end();)
     it = it->second.face_lo.size() < 2 ? by_pair.erase(it) : std::next(it);
-  if (by_pair.size() < 2) return {};
+  return by_pair;
+}
 
-  // Centre of curvature: least-squares intersection of the joint lines (joints of an arch are radial),
-  // so the intrados end of a joint is the end nearer the centre, whatever the arch shape.
+// Centre of curvature: least-squares intersection of the joint lines (joints of an arch are radial),
+// so the intrados end of a joint is the end nearer the centre, whatever the arch shape. None when the
+// joints are parallel (no ring to follow).
+std::optional<std::array<double, 2>> curvature_centre(const Gridpoints& p, const JointsByPair& by_pair) {
   double a11 = 0, a12 = 0, a22 = 0, b1 = 0, b2 = 0;
   for (const auto& [key, j] : by_pair) {
     double mx = 0, my = 0, sxx = 0, sxy = 0, syy = 0;
@@ -82,46 +94,55 @@ std::vector<RingJoint> ring_joints(const Model& m) {
     b2 += q12 * mx + q22 * my;
   }
   const double det = a11 * a22 - a12 * a12;
-  if (std::abs(det) < 1e-12) return {};  // parallel joints: no ring to follow
-  const double cx = (a22 * b1 - a12 * b2) / det, cy = (a11 * b2 - a12 * b1) / det;
+  if (std::abs(det) < 1e-12) return std::nullopt;
+  return std::array<double, 2>{(a22 * b1 - a12 * b2) / det, (a11 * b2 - a12 * b1) / det};
+}
 
-  for (auto& entry : by_pair) {
-    RingJoint& j = entry.second;  // a reference, not a structured binding: lambdas capture it (clang 14)
-    // Pairs from the intrados (nearest the centre) to the extrados.
-    const std::size_t n = j.face_lo.size();
-    std::vector<std::size_t> order(n);
-    for (std::size_t i = 0; i < n; ++i) order[i] = i;
-    auto r = [&](std::size_t i) { return std::hypot(p.x0[j.face_lo[i]] - cx, p.y0[j.face_lo[i]] - cy); };
-    std::sort(order.begin(), order.end(), [&](std::size_t u, std::size_t v) { return r(u) < r(v); });
-    std::vector<Index> lo(n), hi(n);
-    for (std::size_t i = 0; i < n; ++i) { lo[i] = j.face_lo[order[i]]; hi[i] = j.face_hi[order[i]]; }
-    j.face_lo = std::move(lo);
-    j.face_hi = std::move(hi);
-    const double x0 = p.x0[j.face_lo.front()], y0 = p.y0[j.face_lo.front()];
-    double tx = p.x0[j.face_lo.back()] - x0, ty = p.y0[j.face_lo.back()] - y0;
-    const double len = std::hypot(tx, ty);
-    tx /= len; ty /= len;
-    // Tributary lengths: half the distance to each neighbour along the joint.
-    std::vector<double> s(n);
-    for (std::size_t i = 0; i < n; ++i) s[i] = (p.x0[j.face_lo[i]] - x0) * tx + (p.y0[j.face_lo[i]] - y0) * ty;
-    j.face_length.resize(n);
-    for (std::size_t i = 0; i < n; ++i) j.face_length[i] = 0.5 * (s[std::min(i + 1, n - 1)] - s[i == 0 ? 0 : i - 1]);
-    // Normal orientation: towards the centroid of block_hi's boundary.
-    double hx = 0, hy = 0;
-    const Index r0 = bl.ring_offset[j.block_hi], r1 = bl.ring_offset[j.block_hi + 1];
-    for (Index q = r0; q < r1; ++q) { hx += p.x0[bl.ring_gp[q]]; hy += p.y0[bl.ring_gp[q]]; }
-    hx = hx / (r1 - r0) - x0;
-    hy = hy / (r1 - r0) - y0;
-    j.normal_sign = (-ty * hx + tx * hy) >= 0 ? 1.0 : -1.0;
-  }
-  const Contacts& c = m.contacts;
+// The joint's pairs from the intrados (nearest the centre) to the extrados.
+void sort_from_intrados(const Gridpoints& p, const std::array<double, 2>& centre, RingJoint& j) {
+  const std::size_t n = j.face_lo.size();
+  std::vector<std::size_t> order(n);
+  for (std::size_t i = 0; i < n; ++i) order[i] = i;
+  auto r = [&](std::size_t i) { return std::hypot(p.x0[j.face_lo[i]] - centre[0], p.y0[j.face_lo[i]] - centre[1]); };
+  std::sort(order.begin(), order.end(), [&](std::size_t u, std::size_t v) { return r(u) < r(v); });
+  std::vector<Index> lo(n), hi(n);
+  for (std::size_t i = 0; i < n; ++i) { lo[i] = j.face_lo[order[i]]; hi[i] = j.face_hi[order[i]]; }
+  j.face_lo = std::move(lo);
+  j.face_hi = std::move(hi);
+}
+
+// Tributary lengths (half the distance to each neighbour along the joint) and the normal's
+// orientation (towards the centroid of block_hi's boundary) of a joint sorted from the intrados.
+void measure_joint(const Model& m, RingJoint& j) {
+  const Gridpoints& p = m.gp;
+  const Blocks& bl = m.blocks;
+  const std::size_t n = j.face_lo.size();
+  const double x0 = p.x0[j.face_lo.front()], y0 = p.y0[j.face_lo.front()];
+  double tx = p.x0[j.face_lo.back()] - x0, ty = p.y0[j.face_lo.back()] - y0;
+  const double len = std::hypot(tx, ty);
+  tx /= len; ty /= len;
+  std::vector<double> s(n);
+  for (std::size_t i = 0; i < n; ++i) s[i] = (p.x0[j.face_lo[i]] - x0) * tx + (p.y0[j.face_lo[i]] - y0) * ty;
+  j.face_length.resize(n);
+  for (std::size_t i = 0; i < n; ++i) j.face_length[i] = 0.5 * (s[std::min(i + 1, n - 1)] - s[i == 0 ? 0 : i - 1]);
+  double hx = 0, hy = 0;
+  const Index r0 = bl.ring_offset[j.block_hi], r1 = bl.ring_offset[j.block_hi + 1];
+  for (Index q = r0; q < r1; ++q) { hx += p.x0[bl.ring_gp[q]]; hy += p.y0[bl.ring_gp[q]]; }
+  hx = hx / (r1 - r0) - x0;
+  hy = hy / (r1 - r0) - y0;
+  j.normal_sign = (-ty * hx + tx * hy) >= 0 ? 1.0 : -1.0;
+}
+
+void attach_contacts(const Contacts& c, JointsByPair& by_pair) {
   for (std::size_t i = 0; i < c.size(); ++i) {
     const auto it = by_pair.find({std::min(c.block_a[i], c.block_b[i]), std::max(c.block_a[i], c.block_b[i])});
     if (it != by_pair.end()) it->second.contacts.push_back(static_cast<Index>(i));
   }
+}
 
-  // Order along the ring: by the voussoir's position in block order; a springing joint takes the
-  // place before the first voussoir or after the last.
+// Order along the ring: by the voussoir's position in block order; a springing joint takes the
+// place before the first voussoir or after the last.
+std::vector<RingJoint> along_the_ring(const Blocks& bl, JointsByPair&& by_pair) {
   std::map<Index, int> rank;
   for (std::size_t b = 0; b < bl.size(); ++b)
     if (bl.kind[b] == BlockKind::Voussoir) rank.emplace(static_cast<Index>(b), static_cast<int>(rank.size()));
@@ -135,6 +156,23 @@ std::vector<RingJoint> ring_joints(const Model& m) {
   for (auto& [k, j] : by_pair) out.push_back(std::move(j));
   std::stable_sort(out.begin(), out.end(), [&](const RingJoint& u, const RingJoint& v) { return place(u) < place(v); });
   return out;
+}
+
+}  // namespace
+
+std::vector<RingJoint> ring_joints(const Model& m) {
+  const std::vector<Index> bnd = ring_boundary_gridpoints(m.blocks);
+  if (bnd.empty()) return {};
+  JointsByPair by_pair = matched_faces(m, bnd, matching_tolerance(m.gp, bnd));
+  if (by_pair.size() < 2) return {};
+  const auto centre = curvature_centre(m.gp, by_pair);
+  if (!centre) return {};
+  for (auto& entry : by_pair) {
+    sort_from_intrados(m.gp, *centre, entry.second);
+    measure_joint(m, entry.second);
+  }
+  attach_contacts(m.contacts, by_pair);
+  return along_the_ring(m.blocks, std::move(by_pair));
 }
 
 std::vector<JointFaceState> joint_face_states(const Model& m, std::span<const RingJoint> joints) {

@@ -262,7 +262,7 @@ void filter_contacts(Model& m, Keep keep) {
 }
 
 TEST(Hinges, WideOpenJointWithoutOpenSideContactsIsAHinge) {
-  // Issue 5: once a joint opens by more than the detection distance, re-detection deletes the
+  // Once a joint opens by more than the detection distance, re-detection deletes the
   // contacts of its open side; the joint's remaining contacts are all closed. The hinge must still be
   // found, from the separation of the joint's matched face gridpoints.
   Model m = arch();
