@@ -17,7 +17,7 @@ double polygon_area(const Polygon& p);  // signed, > 0 for counter-clockwise
 // Indices of `points` in the order of a Hilbert curve over their bounding square (2^16 x 2^16 cells;
 // ties by index): points near each other in space come near each other in the order. The case builder
 // numbers Voronoi cells so, so that a cell's gridpoints, zones and contacts sit in memory next to its
-// neighbours' (about 11 % less CPU time per step on the 5 cm case: docs/performance.md).
+// neighbours' (10 to 12 % less CPU time per step on the 5 cm case, measured with archdem-bench).
 std::vector<std::size_t> hilbert_order(const std::vector<Point2>& points);
 
 struct VoronoiParams {

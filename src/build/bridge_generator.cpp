@@ -17,7 +17,7 @@ double default_rounding(double typical_edge, double shortest_edge, double overla
   // at least the overlap of the softest joint at the reference stress, because the rounded-corner
   // geometry assumes overlaps below d (past it a corner's gap and normal jump:
   // docs/theory-contacts.md section 4). Contacts need d below half the shortest
-  // edge (2d <= edge, method-notes.md), 0.4 keeps a margin.
+  // edge (Itasca UDEC's minimum edge length 2d, docs/theory-contacts.md section 2), 0.4 keeps a margin.
   return std::min(std::max(0.01 * typical_edge, overlap_at_reference), 0.4 * shortest_edge);
 }
 
@@ -171,7 +171,7 @@ Polygon fill_domain(const BridgeDescription& d, const BridgeGeometry& g, const P
 
 // Cells numbered along a Hilbert curve of their centroids (the tessellation's own order is the random
 // order of its seeds): neighbours in the fill are then neighbours in memory, which cuts the step's CPU
-// time by about 11 % on the 5 cm case (measured with archdem-bench, docs/performance.md).
+// time by 10 to 12 % on the 5 cm case (measured with archdem-bench).
 void add_voronoi_cells(const BridgeDescription& d, Index fill_mat, BridgeGeometry& g) {
   VoronoiParams vp;
   vp.mean_size = d.backfill.voronoi.cell_size;

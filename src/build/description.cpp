@@ -285,7 +285,8 @@ JointDescription parse_joint(Table& t, bool allow_scaled) {
   return j;
 }
 
-// Intrados circle of a segmental arch: radius and half opening angle (method-notes.md).
+// Intrados circle of a segmental arch: radius and half opening angle (the circle through the springings
+// and the crown: r = (s^2/4 + h^2) / 2h).
 void arch_circle(double span, double rise, double& radius, double& half_angle) {
   radius = (span * span / 4.0 + rise * rise) / (2.0 * rise);
   half_angle = std::asin(std::min(1.0, span / 2.0 / radius));
