@@ -11,7 +11,7 @@ reaches through the table. Two rules:
      tests/verification, fuzz; comments and string literals do not count).
  (b) Includes: every #include "<dir>/..." of src/ and include/archdem/ names a header of a layer the
      including file's layer may use. A header of include/archdem/ belongs to the layer in
-     PUBLIC_HEADER_LAYER below; src/app/ may include everything.
+     PUBLIC_HEADER_LAYER below, or else to the layer of its .cpp; src/app/ may include everything.
 Prints each violation as file:line: message and exits 1 when there is one.
 """
 import re
@@ -19,7 +19,8 @@ import sys
 from pathlib import Path
 
 # The layer of each public header: the one that implements it (or, for header-only types, the lowest
-# layer that needs it). A new header in include/archdem/ needs a row here.
+# layer that needs it). A header X.hpp without a row belongs to the layer whose src/<layer>/X.cpp
+# implements it; a header with neither is reported.
 PUBLIC_HEADER_LAYER = {
     "types.hpp": "core", "fixed_point.hpp": "core", "materials.hpp": "core", "model.hpp": "core",
     "case.hpp": "core", "communicator.hpp": "core",
@@ -110,11 +111,22 @@ def check_mpi(root):
     return errors
 
 
-def layer_of_include(target, uses):
+def public_header_layers(root, uses):
+    """PUBLIC_HEADER_LAYER, completed by the layer of the src/<layer>/X.cpp of each header X.hpp."""
+    layers = {}
+    for layer in uses:
+        for path in source_files(root, f"src/{layer}"):
+            if path.suffix == ".cpp":
+                layers.setdefault(path.stem + ".hpp", layer)
+    layers.update(PUBLIC_HEADER_LAYER)
+    return layers
+
+
+def layer_of_include(target, uses, header_layers):
     """The layer of an #include "target", or None with a reason."""
     head, _, rest = target.partition("/")
     if head == "archdem":
-        layer = PUBLIC_HEADER_LAYER.get(rest)
+        layer = header_layers.get(rest)
         return (layer, None) if layer else (None, f"include/archdem/{rest} has no layer in "
                                             "PUBLIC_HEADER_LAYER (tests/layering/check_layers.py)")
     if head in uses:
@@ -125,10 +137,11 @@ def layer_of_include(target, uses):
 def check_includes(root, uses):
     errors = []
     files = []
+    header_layers = public_header_layers(root, uses)
     for path in source_files(root, "src"):
         files.append((path, path.relative_to(root / "src").parts[0]))
     for path in source_files(root, "include/archdem"):
-        layer = PUBLIC_HEADER_LAYER.get(path.name)
+        layer = header_layers.get(path.name)
         if layer is None:
             errors.append(f"include/archdem/{path.name}:1: no layer in PUBLIC_HEADER_LAYER "
                           "(tests/layering/check_layers.py)")
@@ -146,7 +159,7 @@ def check_includes(root, uses):
             m = INCLUDE.match(line)
             if not m or m.group(1) != '"':
                 continue
-            target_layer, why = layer_of_include(m.group(2), uses)
+            target_layer, why = layer_of_include(m.group(2), uses, header_layers)
             if why:
                 errors.append(f"{rel}:{no}: {why}")
             elif target_layer not in allowed:

@@ -22,6 +22,8 @@ CLEAN = {
     "src/io/results_writer.hpp": "// no MPI here: MPI_Allreduce is in src/parallel\n#pragma once\n",
     "include/archdem/model.hpp": "#pragma once\n",
     "include/archdem/kernels.hpp": '#pragma once\n#include "archdem/model.hpp"\n',
+    "include/archdem/servo.hpp": "#pragma once\n",  # no row: its layer is that of src/solver/servo.cpp
+    "src/solver/servo.cpp": '#include "archdem/servo.hpp"\n',
 }
 # Each case: the file to add (path, text) and the start of the line the checker must report for it
 # (file:line: what).
@@ -37,6 +39,8 @@ VIOLATIONS = [
      "src/solver/step.cpp:2: solver may not include"),
     ("src/physics/law.cpp", '#include "io/results_writer.hpp"\n', "src/physics/law.cpp:1: physics may not include"),
     ("src/core/sum.cpp", '#include "archdem/kernels.hpp"\n', "src/core/sum.cpp:1: core may not include"),
+    ("src/physics/damp.cpp", '#include "archdem/servo.hpp"\n', "src/physics/damp.cpp:1: physics may not include"),
+    ("include/archdem/orphan.hpp", "#pragma once\n", "include/archdem/orphan.hpp:1: no layer"),
     ("src/unknown/a.cpp", "int a;\n", "src/unknown/a.cpp:1: src/unknown/ is not a layer"),
 ]
 
