@@ -115,3 +115,26 @@ foreach(np 1 2 3)
   set_tests_properties(mpi.hinges_np${np} PROPERTIES LABELS mpi ENVIRONMENT "${MPI_TEST_ENV}" TIMEOUT 120
                        PROCESSORS ${np})
 endforeach()
+
+# The run driver (src/run/run.hpp) in-process on 1 and 2 ranks: exit statuses, stage sequence, output
+# files; a run interrupted in its second stage and restarted ends with the uninterrupted run's histories.
+add_executable(archdem_mpi_run_driver mpi_run_driver.cpp)
+target_link_libraries(archdem_mpi_run_driver PRIVATE archdem)
+target_include_directories(archdem_mpi_run_driver PRIVATE ${PROJECT_SOURCE_DIR}/src ${CMAKE_CURRENT_SOURCE_DIR})
+foreach(np 1 2)
+  add_test(NAME mpi.run_driver_np${np}
+           COMMAND ${MPIEXEC_EXECUTABLE} -n ${np} --oversubscribe $<TARGET_FILE:archdem_mpi_run_driver>
+                   ${out}/run_driver_np${np})
+  set_tests_properties(mpi.run_driver_np${np} PROPERTIES LABELS mpi ENVIRONMENT "${MPI_TEST_ENV}" TIMEOUT 300
+                       PROCESSORS ${np} FIXTURES_SETUP mpi_run_driver_np${np})
+  add_test(NAME mpi.run_driver_np${np}_restart_histories_equal
+           COMMAND ${H5DIFF} ${out}/run_driver_np${np}/full/results.h5 ${out}/run_driver_np${np}/restart/results.h5
+                   /histories /histories)
+  # The end state too (h5diff passes datasets of different lengths as "not comparable": the step
+  # counts are checked in the run above).
+  add_test(NAME mpi.run_driver_np${np}_restart_fields_equal
+           COMMAND ${H5DIFF} ${out}/run_driver_np${np}/full/results.h5 ${out}/run_driver_np${np}/restart/results.h5
+                   /fields/1_load /fields/1_load)
+  set_tests_properties(mpi.run_driver_np${np}_restart_histories_equal mpi.run_driver_np${np}_restart_fields_equal
+                       PROPERTIES LABELS mpi FIXTURES_REQUIRED mpi_run_driver_np${np})
+endforeach()
