@@ -105,19 +105,19 @@ find_package(GTest REQUIRED)
 #   core      types, the model, fixed point, exact sums, the Communicator interface
 #   physics   the contact and zone laws, the kernels, energies                       -> core
 #   contact   contact detection and geometry                                           -> physics
-#   solver    the step, stages, histories, hinges                                      -> contact
+#   solver    the step, stages, stage policies, histories, hinges                      -> contact
 #   geometry  polygons, meshes, Voronoi blocks: the only CGAL user                     -> core
-#   build     case descriptions and the bridge generator                               -> geometry
+#   build     case descriptions, the bridge generator, writing the case file           -> geometry io
 #   io        case files, checkpoints, results files, summaries                        -> solver
 #   parallel  decomposition, halo exchange, run output: the only MPI user              -> io
-#   run       the run driver of archdem-mpi                          -> parallel io solver build
+#   run       the run driver of archdem-mpi, the bench of archdem-bench  -> parallel io solver build
 set(ARCHDEM_LAYERS core physics contact solver geometry build io parallel run)
 set(ARCHDEM_LAYER_USES_core "")
 set(ARCHDEM_LAYER_USES_physics core)
 set(ARCHDEM_LAYER_USES_contact physics)
 set(ARCHDEM_LAYER_USES_solver contact)
 set(ARCHDEM_LAYER_USES_geometry core)
-set(ARCHDEM_LAYER_USES_build geometry)
+set(ARCHDEM_LAYER_USES_build geometry io)
 set(ARCHDEM_LAYER_USES_io solver)
 set(ARCHDEM_LAYER_USES_parallel io)
 set(ARCHDEM_LAYER_USES_run parallel io solver build)
@@ -162,7 +162,7 @@ function(archdem_add_layer layer)
   endif()
 endfunction()
 foreach(layer ${ARCHDEM_LAYERS})
-  if(EXISTS ${PROJECT_SOURCE_DIR}/src/${layer})  # src/run: the run driver, when it is there
+  if(EXISTS ${PROJECT_SOURCE_DIR}/src/${layer})  # a layer without its directory has no library
     archdem_add_layer(${layer})
   endif()
 endforeach()
@@ -191,12 +191,11 @@ foreach(layer ${ARCHDEM_LAYERS})
 endforeach()
 
 # --- thin executables, each linking the layers it uses ---
-set(ARCHDEM_APP_USES_archdem-mpi parallel io solver)
-if(TARGET archdem_run)
-  set(ARCHDEM_APP_USES_archdem-mpi run)
-endif()
-set(ARCHDEM_APP_USES_archdem-build build io)
-set(ARCHDEM_APP_USES_archdem-bench solver io build)
+# The mains read the command line and call one entry point: run_case and the bench in src/run, the
+# build command in src/build.
+set(ARCHDEM_APP_USES_archdem-mpi run)
+set(ARCHDEM_APP_USES_archdem-bench run)
+set(ARCHDEM_APP_USES_archdem-build build)
 foreach(app archdem-mpi archdem-build archdem-bench)
   if(EXISTS ${PROJECT_SOURCE_DIR}/src/app/${app}.cpp)
     add_executable(${app} src/app/${app}.cpp)
