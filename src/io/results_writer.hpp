@@ -20,9 +20,6 @@ class ResultsWriter {
   // MPI-IO one); it is used here only, the caller keeps and closes it. `comm` must outlive the writer.
   // Throws RunError on every rank when the file cannot be created.
   ResultsWriter(const std::string& path, Communicator& comm, std::int64_t file_access);
-  // The same over all MPI ranks (MPI must be initialised). Defined with the MPI side, in
-  // src/parallel/parallel_file_access.cpp, so that a program using it links the parallel layer.
-  explicit ResultsWriter(const std::string& path);
   ~ResultsWriter();
   ResultsWriter(const ResultsWriter&) = delete;
   ResultsWriter& operator=(const ResultsWriter&) = delete;

@@ -10,6 +10,7 @@
 #include "io/checkpoint.hpp"
 #include "io/results_writer.hpp"
 #include "io/summary.hpp"
+#include "parallel/parallel_file_access.hpp"
 #include "run/checkpointing.hpp"
 #include "run/end_summary.hpp"
 #include "run/engine.hpp"
@@ -145,7 +146,8 @@ void run_decomposed(const RunOptions& opt, MpiCommunicator& comm, const LoadedCa
   for (const auto& r : position.done) sum.stages.push_back({r.name, r.steps, r.reached, r.final_ratio, r.stop_reason});
   RunChecks checks(e, opt, position);
   ProgressLine line(e.solver, e.root() && !opt.quiet, opt.progress_line);
-  ResultsWriter w(partial_results_path(opt));
+  const MpiFileAccess all_ranks;
+  ResultsWriter w(partial_results_path(opt), comm, all_ranks.id());
   write_mesh(w, e.decomposition);
   FieldOutput fields(w, e, c.global);
   const StageLoopParts parts{e, checks, fields, line, position};

@@ -11,6 +11,7 @@
 #include "io/results_writer.hpp"
 #include "parallel/decomposition.hpp"
 #include "parallel/mpi_communicator.hpp"
+#include "parallel/parallel_file_access.hpp"
 #include "parallel/run_output.hpp"
 #include "test_model.hpp"
 
@@ -51,7 +52,8 @@ int main(int argc, char** argv) {
       SerialCommunicator sc;
       Solver s(c, sc);
       for (const StageSpec& st : c.stages) s.run_stage(st);
-      ResultsWriter w(out);
+      const MpiFileAccess all_ranks;
+      ResultsWriter w(out, comm, all_ranks.id());
       w.write_histories(s.histories());
       return 0;
     }
@@ -88,7 +90,8 @@ int main(int argc, char** argv) {
     }
 
     Solver s(d.local(), comm, d.hooks());
-    ResultsWriter w(out);
+    const MpiFileAccess all_ranks;
+    ResultsWriter w(out, comm, all_ranks.id());
     int k = 0;
     for (const StageSpec& st : global.stages) {
       const StageResult r = s.run_stage(st);
