@@ -10,6 +10,7 @@
 #include "archdem/solver.hpp"
 #include "io/results_writer.hpp"
 #include "parallel/decomposition.hpp"
+#include "mpi_check.hpp"
 #include "parallel/mpi_communicator.hpp"
 #include "parallel/parallel_file_access.hpp"
 #include "parallel/run_output.hpp"
@@ -18,12 +19,7 @@
 using namespace archdem;
 
 namespace {
-int failures = 0;
-void check(MpiCommunicator& comm, bool ok, const std::string& what) {
-  const bool bad = comm.any(!ok);
-  if (comm.rank() == 0) std::cout << (bad ? "FAIL " : "ok   ") << what << "\n";
-  if (bad) ++failures;
-}
+using archdem::testing::check;
 }  // namespace
 
 int main(int argc, char** argv) {
@@ -138,5 +134,5 @@ int main(int argc, char** argv) {
     std::cerr << "rank " << comm.rank() << ": " << e.what() << "\n";
     return 2;
   }
-  return failures == 0 ? 0 : 1;
+  return archdem::testing::mpi_failures == 0 ? 0 : 1;
 }

@@ -13,6 +13,7 @@
 #include <string>
 
 #include "archdem/case_file.hpp"
+#include "mpi_check.hpp"
 #include "parallel/mpi_communicator.hpp"
 #include "run/run.hpp"
 #include "run/run_options.hpp"
@@ -22,13 +23,7 @@ using namespace archdem;
 
 namespace {
 
-int failures = 0;
-
-void check(MpiCommunicator& comm, bool ok, const std::string& what) {
-  const bool bad = comm.any(!ok);
-  if (comm.rank() == 0) std::cout << (bad ? "FAIL " : "ok   ") << what << "\n";
-  if (bad) ++failures;
-}
+using archdem::testing::check;
 
 RunOptions options(const std::string& case_path, const std::string& outdir) {
   RunOptions o;
@@ -109,5 +104,5 @@ int main(int argc, char** argv) {
 
   const RunExit bad = run_case(options(dir + "/no_such_case.h5", dir + "/bad"), comm);
   check(comm, bad.code == 2 && !exists(dir + "/bad"), "missing case file: exit 2, no output folder");
-  return failures == 0 ? 0 : 1;
+  return archdem::testing::mpi_failures == 0 ? 0 : 1;
 }

@@ -18,6 +18,7 @@
 #include "archdem/contact_detection.hpp"
 #include "archdem/kernels.hpp"
 #include "archdem/model.hpp"
+#include "ring_blocks.hpp"
 #include "contact/contact_geometry.hpp"
 #include "contact/detection_stages.hpp"
 
@@ -25,7 +26,7 @@ using namespace archdem;
 
 namespace {
 
-using Pt = std::array<double, 2>;
+using archdem::testing::Pt;
 
 // Geometric round-off on coordinates of order 1 m: a few ulps times a handful of operations.
 constexpr double kGeomTol = 1e-12;
@@ -43,27 +44,7 @@ Model empty_model(double d) {
   return m;
 }
 
-// Appends a block whose counter-clockwise boundary gridpoints are `ring` (no zones: detection uses
-// only the boundary).
-Index add_block(Model& m, const std::vector<Pt>& ring, BlockKind kind = BlockKind::Generic) {
-  const Index b = static_cast<Index>(m.blocks.size());
-  const std::size_t n0 = m.gp.size();
-  m.gp.resize(n0 + ring.size());
-  for (std::size_t i = 0; i < ring.size(); ++i) {
-    const std::size_t g = n0 + i;
-    m.gp.gid[g] = static_cast<GlobalId>(g);
-    m.gp.x[g] = m.gp.x0[g] = ring[i][0];
-    m.gp.y[g] = m.gp.y0[g] = ring[i][1];
-    m.gp.block[g] = b;
-    m.blocks.ring_gp.push_back(static_cast<Index>(g));
-  }
-  m.blocks.gid.push_back(b);
-  m.blocks.kind.push_back(kind);
-  m.blocks.material.push_back(0);
-  m.blocks.ring_offset.push_back(static_cast<Index>(m.blocks.ring_gp.size()));
-  m.blocks.zone_offset.push_back(0);
-  return b;
-}
+using archdem::testing::add_block;
 
 // Polygon corners (CCW) with extra boundary gridpoints on side i at parameters ts[i] (0 < t < 1).
 std::vector<Pt> subdivided(const std::vector<Pt>& corners, const std::vector<std::vector<double>>& ts) {

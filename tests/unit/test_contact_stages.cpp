@@ -14,6 +14,7 @@
 
 #include "archdem/contact_detection.hpp"
 #include "archdem/model.hpp"
+#include "ring_blocks.hpp"
 #include "contact/contact_lengths.hpp"
 #include "contact/detection_stages.hpp"
 
@@ -22,7 +23,7 @@ using namespace archdem::contact;
 
 namespace {
 
-using Pt = std::array<double, 2>;
+using archdem::testing::Pt;
 
 Model empty_model(double d) {
   Model m;
@@ -37,26 +38,7 @@ Model empty_model(double d) {
   return m;
 }
 
-// Appends a block whose counter-clockwise boundary gridpoints are `ring`.
-Index add_block(Model& m, const std::vector<Pt>& ring) {
-  const Index b = static_cast<Index>(m.blocks.size());
-  const std::size_t n0 = m.gp.size();
-  m.gp.resize(n0 + ring.size());
-  for (std::size_t i = 0; i < ring.size(); ++i) {
-    const std::size_t g = n0 + i;
-    m.gp.gid[g] = static_cast<GlobalId>(g);
-    m.gp.x[g] = m.gp.x0[g] = ring[i][0];
-    m.gp.y[g] = m.gp.y0[g] = ring[i][1];
-    m.gp.block[g] = b;
-    m.blocks.ring_gp.push_back(static_cast<Index>(g));
-  }
-  m.blocks.gid.push_back(b);
-  m.blocks.kind.push_back(BlockKind::Generic);
-  m.blocks.material.push_back(0);
-  m.blocks.ring_offset.push_back(static_cast<Index>(m.blocks.ring_gp.size()));
-  m.blocks.zone_offset.push_back(0);
-  return b;
-}
+using archdem::testing::add_block;
 
 // Rectangle x0..x1 x y0..y1 (CCW from the lower left) with extra gridpoints on side i at parameters ts[i].
 std::vector<Pt> rect(double x0, double y0, double x1, double y1, const std::vector<std::vector<double>>& ts = {}) {
