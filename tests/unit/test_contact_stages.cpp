@@ -251,7 +251,7 @@ TEST(ContactStages, ContactLengthsAddUpToTheJointAndTopUpALoneCorner) {
     const Ring ring = index_rings(m);
     const DetectionScales s = detection_scales(d);
     const EdgeGrid grid = build_edge_grid(m, ring, default_cell_size(m, ring));
-    const std::vector<Candidate> found = find_candidates(m, ring, grid, std::vector<double>(8 + ts[3].size(), 0.0), s);
+    const std::vector<Candidate> found = find_candidates(m, ring, grid, std::vector<double>(m.blocks.ring_gp.size(), 0.0), s);
     const ContactLengths l = contact_lengths(m, ring, grid, found, s);
     ASSERT_EQ(l.length.size(), found.size());
     double sum = 0;
@@ -265,7 +265,7 @@ TEST(ContactStages, ContactLengthsAddUpToTheJointAndTopUpALoneCorner) {
   const Ring ring = index_rings(m);
   const DetectionScales s = detection_scales(d);
   const EdgeGrid grid = build_edge_grid(m, ring, default_cell_size(m, ring));
-  const std::vector<Candidate> found = find_candidates(m, ring, grid, std::vector<double>(7, 0.0), s);
+  const std::vector<Candidate> found = find_candidates(m, ring, grid, std::vector<double>(m.blocks.ring_gp.size(), 0.0), s);
   ASSERT_EQ(found.size(), 1u);
   const ContactLengths l = contact_lengths(m, ring, grid, found, s);
   EXPECT_EQ(l.lone[0], 1);
@@ -284,7 +284,7 @@ TEST(ContactStages, TwinMergingMergesExactlyTheMatchedPairs) {
   const Ring ring = index_rings(m);
   const DetectionScales s = detection_scales(d);
   const EdgeGrid grid = build_edge_grid(m, ring, default_cell_size(m, ring));
-  const std::vector<Candidate> found = find_candidates(m, ring, grid, std::vector<double>(11, 0.0), s);
+  const std::vector<Candidate> found = find_candidates(m, ring, grid, std::vector<double>(m.blocks.ring_gp.size(), 0.0), s);
   const ContactLengths lengths = contact_lengths(m, ring, grid, found, s);
   const Contacts none;
   const OldContacts old = index_old_contacts(m, none);
