@@ -10,6 +10,20 @@ namespace archdem::testing {
 
 using Pt = std::array<double, 2>;
 
+// A model with no blocks yet, rounding d and one stiff generic joint (kn = ks = 1e9 Pa/m).
+inline Model empty_model(double d) {
+  Model m;
+  m.rounding = d;
+  JointMaterial j;
+  j.kn = 1e9;
+  j.ks = 1e9;
+  m.joint_materials.push_back(j);
+  m.interface_joint[static_cast<int>(InterfaceKind::Generic)] = 0;
+  m.blocks.ring_offset.push_back(0);
+  m.blocks.zone_offset.push_back(0);
+  return m;
+}
+
 // Appends a block whose counter-clockwise boundary gridpoints are `ring`; gid == index.
 inline Index add_block(Model& m, const std::vector<Pt>& ring, BlockKind kind = BlockKind::Generic) {
   const Index b = static_cast<Index>(m.blocks.size());

@@ -31,20 +31,8 @@ using archdem::testing::Pt;
 // Geometric round-off on coordinates of order 1 m: a few ulps times a handful of operations.
 constexpr double kGeomTol = 1e-12;
 
-Model empty_model(double d) {
-  Model m;
-  m.rounding = d;
-  JointMaterial j;
-  j.kn = 1e9;
-  j.ks = 1e9;
-  m.joint_materials.push_back(j);
-  m.interface_joint[static_cast<int>(InterfaceKind::Generic)] = 0;
-  m.blocks.ring_offset.push_back(0);
-  m.blocks.zone_offset.push_back(0);
-  return m;
-}
-
 using archdem::testing::add_block;
+using archdem::testing::empty_model;
 
 // Polygon corners (CCW) with extra boundary gridpoints on side i at parameters ts[i] (0 < t < 1).
 std::vector<Pt> subdivided(const std::vector<Pt>& corners, const std::vector<std::vector<double>>& ts) {

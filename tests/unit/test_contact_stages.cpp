@@ -25,20 +25,8 @@ namespace {
 
 using archdem::testing::Pt;
 
-Model empty_model(double d) {
-  Model m;
-  m.rounding = d;
-  JointMaterial j;
-  j.kn = 1e9;
-  j.ks = 1e9;
-  m.joint_materials.push_back(j);
-  m.interface_joint[static_cast<int>(InterfaceKind::Generic)] = 0;
-  m.blocks.ring_offset.push_back(0);
-  m.blocks.zone_offset.push_back(0);
-  return m;
-}
-
 using archdem::testing::add_block;
+using archdem::testing::empty_model;
 
 // Rectangle x0..x1 x y0..y1 (CCW from the lower left) with extra gridpoints on side i at parameters ts[i].
 std::vector<Pt> rect(double x0, double y0, double x1, double y1, const std::vector<std::vector<double>>& ts = {}) {
