@@ -143,7 +143,7 @@ void run_decomposed(const RunOptions& opt, MpiCommunicator& comm, const LoadedCa
   announce_start(e, opt, restart);
   StagePosition position;
   if (restart) position.done = restart->done_stages;
-  for (const auto& r : position.done) sum.stages.push_back({r.name, r.steps, r.reached, r.final_ratio, r.stop_reason});
+  for (const auto& r : position.done) sum.stages.push_back(stage_summary(r));
   RunChecks checks(e, opt, position);
   ProgressLine line(e.solver, e.root() && !opt.quiet, opt.progress_line);
   const MpiFileAccess all_ranks;

@@ -12,11 +12,11 @@
 
 namespace archdem {
 
-namespace {
-
 StageSummary stage_summary(const StageResult& r) {
   return {r.name, r.steps, r.reached, r.final_ratio, r.stop_reason};
 }
+
+namespace {
 
 void print_stage_end(const StageSpec& st, const StageResult& r, const Solver& s) {
   std::printf("stage %s: %lld steps, %s, ratio %.3e\n", r.name.c_str(), static_cast<long long>(r.steps),

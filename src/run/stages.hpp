@@ -45,6 +45,9 @@ struct StagesOutcome {
 std::int64_t run_step_budget(std::int64_t max_steps, std::int64_t steps_done);
 // The first stage step of stage `k`: after the checkpoint's steps in the stage it resumes, else 1.
 std::int64_t first_stage_step(std::size_t k, ResumePoint resume);
+// The summary.json entry of a finished stage.
+StageSummary stage_summary(const StageResult& r);
+
 // Why a finished stage gives exit status 3: a stage with a criterion (equilibrium, displacement
 // limit, load drop) spent its own step budget without meeting it; not when the run's --max-steps
 // cut it short. Empty when it does not.
